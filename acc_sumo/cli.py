@@ -1,0 +1,152 @@
+"""Command-line interface: ``acc-sumo`` (also ``python -m acc_sumo``)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+
+from acc_sumo.controller import FOLLOW_LAWS
+from acc_sumo.scenario import ScenarioError, load_scenario
+from acc_sumo.simulation import SENSORS, SimulationSettings, run_scenario
+
+EXIT_BAD_INPUT = 2
+"""Exit code for every user input problem (malformed scenario, unwritable output, ...)."""
+
+
+class UserInputError(Exception):
+    """A problem with what the user gave us; reported as one line, exit code 2."""
+
+
+def _prepare_out_dir(path: Path) -> Path:
+    """Create ``path`` and check it is writable, before any simulation time is spent."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise UserInputError(f"--out {path}: cannot write there ({reason})") from None
+    return path
+
+
+def _command_run(args: argparse.Namespace) -> int:
+    scenario = load_scenario(args.scenario)
+    out_default = Path("results") / f"{Path(args.scenario).stem}_{args.controller}"
+    out = _prepare_out_dir(Path(args.out) if args.out else out_default)
+    settings = SimulationSettings(
+        controller=args.controller,
+        sensors=args.sensors,
+        limit_to_set_speed=args.limit_to_set_speed,
+    )
+    progress = None
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(
+            total=scenario.duration_s,
+            unit="sim s",
+            desc=Path(args.scenario).stem,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s "
+            "[{elapsed}<{remaining}]",
+            file=sys.stderr,
+            leave=False,
+            disable=None,
+            mininterval=0.2,
+        )
+
+        def progress(t_s: float) -> None:
+            bar.update(min(t_s, scenario.duration_s) - bar.n)
+
+    try:
+        result = run_scenario(scenario, settings, progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    result.trace.to_parquet(out / "trace.parquet", index=False)
+    metrics = {"scenario_file": str(args.scenario), **result.metrics}
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    shutil.copyfile(args.scenario, out / "scenario.toml")
+    if not args.quiet:
+        _print_summary(metrics, out)
+    return 0
+
+
+def _print_summary(metrics: dict, out: Path) -> None:
+    keys = [
+        "collision",
+        "min_gap_m",
+        "min_ttc_s",
+        "max_accel_mps2",
+        "max_decel_mps2",
+        "max_abs_jerk_mps3",
+        "max_speed_mps",
+        "final_speed_mps",
+        "ended_by",
+        "wall_time_s",
+    ]
+    width = max(map(len, keys))
+    for key in keys:
+        value = metrics[key]
+        text = f"{value:.3f}" if isinstance(value, float) else str(value)
+        print(f"  {key:<{width}}  {text}")
+    print(f"wrote {out / 'trace.parquet'} and {out / 'metrics.json'}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``acc-sumo`` argument parser (one sub-command per job)."""
+    parser = argparse.ArgumentParser(
+        prog="acc-sumo",
+        description="ACC co-simulation testbench: SUMO traffic, an electric-vehicle plant and "
+        "the hierarchical controllers of Wu et al. (MSSP 2024).",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    run = commands.add_parser(
+        "run",
+        help="simulate one scenario in closed loop",
+        description="Simulate one scenario file in closed loop and write DIR/trace.parquet "
+        "(one row per control step), DIR/metrics.json and a copy of the scenario.",
+    )
+    run.add_argument("scenario", help="scenario TOML file, e.g. scenarios/cut_in/paper_fig7.toml")
+    run.add_argument(
+        "--controller",
+        choices=sorted(FOLLOW_LAWS),
+        default="lqr",
+        help="follow-mode (FC) upper controller (default: %(default)s)",
+    )
+    run.add_argument(
+        "--sensors",
+        choices=SENSORS,
+        default="ideal",
+        help="perception: 'ideal' gives the controller SUMO's ground truth (default: %(default)s)",
+    )
+    run.add_argument(
+        "--out", metavar="DIR", help="output folder (default: results/<scenario>_<controller>)"
+    )
+    run.add_argument(
+        "--limit-to-set-speed",
+        action="store_true",
+        help="production behaviour: never exceed the set speed while following "
+        "(the paper's FC mode may)",
+    )
+    run.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    run.set_defaults(handler=_command_run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the process exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except (ScenarioError, UserInputError) as error:
+        print(f"acc-sumo: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,109 @@
+"""The complete upper controller of Fig. 1: mode switch, safe spacing, CC law and a follow law."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from acc_sumo.controller.base import FollowLaw, FollowState, Observation, Target
+from acc_sumo.controller.cruise import CruiseParams, cruise_acceleration_mps2
+from acc_sumo.controller.modes import ModeSwitch, ModeSwitchParams
+from acc_sumo.controller.spacing import SpacingParams, safe_spacing_m
+
+
+@dataclass(frozen=True)
+class AccParams:
+    """Settings of the upper level that do not depend on the follow law."""
+
+    spacing: SpacingParams = field(default_factory=SpacingParams)
+    """Safe spacing policy, Eq. (2)."""
+    cruise: CruiseParams = field(default_factory=CruiseParams)
+    """CC-mode law."""
+    modes: ModeSwitchParams = field(default_factory=ModeSwitchParams)
+    """CC/FC switch timing."""
+    limit_to_set_speed: bool = False
+    """``False`` reproduces the paper (FC may exceed the set speed, Fig. 8 reaches 35-38 m/s);
+    ``True`` is production behaviour: in FC ``a_des = min(a_follow, a_cruise)``."""
+
+
+class AccController:
+    """Upper controller honouring the :class:`~acc_sumo.controller.base.UpperController` contract."""
+
+    def __init__(self, follow_law: FollowLaw, step_s: float, params: AccParams | None = None):
+        self.follow_law = follow_law
+        self.step_s = step_s
+        self.params = params or AccParams()
+        self.modes = ModeSwitch(self.params.modes)
+        self.reset()
+
+    @property
+    def name(self) -> str:
+        """Name of the follow law (``lqr``, ``mpc``, ...)."""
+        return self.follow_law.name
+
+    def reset(self) -> None:
+        """Back to cruise, zero previous command, no remembered target."""
+        self.modes.reset()
+        self.follow_law.reset()
+        self.a_des_previous_mps2 = 0.0
+        self._held_target: Target | None = None
+        self._log: dict[str, float | str] = {}
+
+    def step(self, observation: Observation) -> float:
+        """One control step: mode, then the law of that mode."""
+        target = observation.target
+        mode = self.modes.update(observation.t_s, target is not None)
+        if target is None and mode == "follow":
+            target = self._predict_held_target(observation)
+        self._held_target = target
+
+        a_cruise = cruise_acceleration_mps2(
+            self.params.cruise,
+            observation.v_ego_mps,
+            observation.set_speed_mps,
+            self.a_des_previous_mps2,
+            self.step_s,
+        )
+        if mode == "follow" and target is not None:
+            d_safe = safe_spacing_m(self.params.spacing, observation.v_ego_mps, target.v_lead_mps)
+            state = FollowState(
+                dd_m=target.gap_m - d_safe,
+                dv_mps=target.v_lead_mps - observation.v_ego_mps,
+                a_ego_mps2=observation.a_ego_mps2,
+                a_lead_mps2=target.a_lead_mps2,
+                v_ego_mps=observation.v_ego_mps,
+            )
+            a_des = self.follow_law.step(state, self.a_des_previous_mps2)
+            if self.params.limit_to_set_speed:
+                a_des = min(a_des, a_cruise)
+            self._log = {
+                "mode": mode,
+                "d_safe_m": d_safe,
+                "dd_m": state.dd_m,
+                "dv_mps": state.dv_mps,
+                **self.follow_law.log(),
+            }
+        else:
+            a_des = a_cruise
+            self._log = {
+                "mode": "cruise",
+                "d_safe_m": math.nan,
+                "dd_m": math.nan,
+                "dv_mps": math.nan,
+            }
+        self.a_des_previous_mps2 = a_des
+        return a_des
+
+    def _predict_held_target(self, observation: Observation) -> Target | None:
+        """Coast the last target at constant acceleration while it is missing (mode hold)."""
+        last = self._held_target
+        if last is None:
+            return None
+        dt = self.step_s
+        v_lead = max(0.0, last.v_lead_mps + last.a_lead_mps2 * dt)
+        gap = last.gap_m + (0.5 * (last.v_lead_mps + v_lead) - observation.v_ego_mps) * dt
+        return replace(last, gap_m=gap, v_lead_mps=v_lead)
+
+    def log(self) -> dict[str, float | str]:
+        """Mode, spacing terms and the follow law's own signals of the last step."""
+        return dict(self._log)

@@ -1,0 +1,87 @@
+"""The one controller contract every upper-level controller honours (STYLE point 3).
+
+An upper controller turns what the host knows at one control step (an :class:`Observation`)
+into a desired acceleration ``a_des`` (SPEC section 1). LQR, constant-weight MPC and the fuzzy
+"dynamic" MPC all fit it, and so does the complete ACC (mode switch + cruise law + follow law).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+
+@dataclass(frozen=True)
+class Target:
+    """The in-path target as the perception layer reports it (SPEC section 9)."""
+
+    gap_m: float
+    """``d``: ego front bumper to target rear bumper."""
+    v_lead_mps: float
+    """``v_f``: target (front vehicle) speed."""
+    a_lead_mps2: float = 0.0
+    """``a_f``: target acceleration (held constant over an MPC horizon)."""
+    lateral_m: float = 0.0
+    """Target centre's lateral offset from the ego centre, positive to the left."""
+    track_id: str = ""
+    """Identifier of the target (SUMO vehicle id with the ideal sensor, a track id later)."""
+
+
+@dataclass(frozen=True)
+class Observation:
+    """Everything an upper controller may use at one control step."""
+
+    t_s: float
+    """Simulation time."""
+    v_ego_mps: float
+    """``v_h``: host speed (IMU)."""
+    a_ego_mps2: float
+    """``a_h``: host acceleration (IMU)."""
+    set_speed_mps: float
+    """Driver's cruise set speed."""
+    target: Target | None
+    """The in-path target, or ``None`` when the path ahead is free."""
+
+
+@dataclass(frozen=True)
+class FollowState:
+    """State of the paper's following model, Eq. (9)-(10): ``x = [dd, dv, a_h]``, ``w = a_f``."""
+
+    dd_m: float
+    """``dd = d - d_safe``: distance error."""
+    dv_mps: float
+    """``dv = v_f - v_h``: relative speed."""
+    a_ego_mps2: float
+    """``a_h``: host acceleration."""
+    a_lead_mps2: float
+    """``a_f``: front vehicle acceleration (disturbance input)."""
+    v_ego_mps: float
+    """``v_h``: host speed (used by the MPC's speed constraint, Eq. 21)."""
+
+
+class UpperController(Protocol):
+    """A complete upper controller: observation in, desired acceleration out."""
+
+    def reset(self) -> None:
+        """Forget all internal state (called once before a run)."""
+
+    def step(self, observation: Observation) -> float:
+        """Return ``a_des`` [m/s^2] for this control step."""
+
+    def log(self) -> dict[str, float | str]:
+        """Signals of the last step to record in the trace (e.g. mode, weights)."""
+
+
+class FollowLaw(Protocol):
+    """A following (FC mode) law acting on the state of Eq. (9)-(10)."""
+
+    name: str
+
+    def reset(self) -> None:
+        """Forget all internal state."""
+
+    def step(self, state: FollowState, a_des_previous_mps2: float) -> float:
+        """Return ``a_des`` [m/s^2]; ``a_des_previous_mps2`` is ``u(k-1)`` (Eq. 15)."""
+
+    def log(self) -> dict[str, float | str]:
+        """Signals of the last step to record (e.g. the MPC weights)."""

@@ -1,0 +1,44 @@
+"""The upper controller's prediction model, Eq. (9)-(10) (SPEC section 3)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class FollowingModelParams:
+    """Parameters of ``x' = A_a x + B_a u + G_a w`` with ``x = [dd, dv, a_h]``."""
+
+    lower_gain: float = 0.98
+    """``K_L``: steady-state gain of the lower level, ``a_h/a_des`` (Eq. 9)."""
+    lower_time_constant_s: float = 0.53
+    """``T_L``: time constant of the lower level (Eq. 9)."""
+    time_gap_s: float = 1.0
+    """``tau1`` of the spacing policy (Eq. 2), enters ``A_a``."""
+    relative_speed_gain_s: float = 1.0
+    """``tau2`` of the spacing policy (Eq. 2), enters ``A_a`` and ``G_a``."""
+
+    def __post_init__(self) -> None:
+        if self.lower_gain <= 0 or self.lower_time_constant_s <= 0:
+            raise ValueError(f"K_L and T_L must be positive: {self}")
+
+
+def continuous_model(p: FollowingModelParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return ``(A_a, B_a, G_a)`` of Eq. (10).
+
+    ``d(dd)/dt = dv - (tau1 + tau2) a_h + tau2 a_f``, ``d(dv)/dt = a_f - a_h``,
+    ``d(a_h)/dt = (K_L u - a_h) / T_L``.
+    """
+    tau = p.time_gap_s + p.relative_speed_gain_s
+    a = np.array(
+        [
+            [0.0, 1.0, -tau],
+            [0.0, 0.0, -1.0],
+            [0.0, 0.0, -1.0 / p.lower_time_constant_s],
+        ]
+    )
+    b = np.array([[0.0], [0.0], [p.lower_gain / p.lower_time_constant_s]])
+    g = np.array([[p.relative_speed_gain_s], [1.0], [0.0]])
+    return a, b, g

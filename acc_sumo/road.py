@@ -1,0 +1,116 @@
+"""Road networks built with SUMO's own ``netconvert``, cached by content hash.
+
+The default road is a straight highway along +x from (0, 0): one edge ``road`` with ``lanes``
+lanes (index 0 = rightmost, SUMO's convention). A lane position therefore equals the x
+coordinate, and +y points to the left of the driving direction.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+from acc_sumo.scenario import RoadSpec
+
+EDGE_ID = "road"
+"""SUMO id of the single edge of the straight road."""
+LANE_SPEED_LIMIT_MPS = 70.0
+"""Lane speed limit: high enough never to bind (the paper's Fig. 8 host reaches 38 m/s);
+speeds come from the ego plant and the traffic vehicles' profiles."""
+NETWORK_FORMAT_VERSION = "1"
+"""Bump when the generated XML changes meaning, to invalidate old cache entries."""
+
+
+class NetworkBuildError(RuntimeError):
+    """``netconvert`` is missing or failed."""
+
+
+def default_cache_dir() -> Path:
+    """``$ACC_SUMO_CACHE`` or ``~/.cache/acc-sumo``; built networks live in ``networks/``."""
+    root = os.environ.get("ACC_SUMO_CACHE") or Path.home() / ".cache" / "acc-sumo"
+    return Path(root) / "networks"
+
+
+def netconvert_binary() -> str:
+    """Path of ``netconvert``: the one shipped by the ``eclipse-sumo`` wheel, else ``PATH``."""
+    try:
+        import sumo  # the eclipse-sumo wheel
+
+        candidate = Path(sumo.SUMO_HOME) / "bin" / "netconvert"
+        if candidate.exists():
+            return str(candidate)
+    except ImportError:
+        pass
+    found = shutil.which("netconvert")
+    if found is None:
+        raise NetworkBuildError("netconvert not found: install the 'eclipse-sumo' package")
+    return found
+
+
+def plain_xml(road: RoadSpec) -> tuple[str, str]:
+    """Node and edge files (SUMO plain XML) of the straight highway."""
+    nodes = (
+        "<nodes>\n"
+        '  <node id="start" x="0.0" y="0.0"/>\n'
+        f'  <node id="end" x="{road.length_m!r}" y="0.0"/>\n'
+        "</nodes>\n"
+    )
+    edges = (
+        "<edges>\n"
+        f'  <edge id="{EDGE_ID}" from="start" to="end" numLanes="{road.lanes}" '
+        f'speed="{LANE_SPEED_LIMIT_MPS!r}" width="{road.lane_width_m!r}"/>\n'
+        "</edges>\n"
+    )
+    return nodes, edges
+
+
+def build_network(road: RoadSpec, cache_dir: Path | None = None) -> Path:
+    """Return the path of a ``.net.xml`` for ``road``, building it only if not cached.
+
+    The cache key hashes the plain XML, the netconvert options and netconvert's version
+    line, so any change to the road or the tool rebuilds. Writes are atomic (build in a
+    temporary folder, then rename), so parallel runs may share one cache.
+    """
+    cache_dir = cache_dir or default_cache_dir()
+    nodes, edges = plain_xml(road)
+    binary = netconvert_binary()
+    options = ["--no-turnarounds", "true", "--offset.disable-normalization", "true"]
+    version = subprocess.run(
+        [binary, "--version"], capture_output=True, text=True, check=False
+    ).stdout.splitlines()[:1]
+    key_text = "\n".join([NETWORK_FORMAT_VERSION, *version, nodes, edges, *options])
+    key = hashlib.sha256(key_text.encode()).hexdigest()[:16]
+    target = cache_dir / f"highway-{key}.net.xml"
+    if target.exists():
+        return target
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=cache_dir) as tmp:
+        tmp_path = Path(tmp)
+        (tmp_path / "road.nod.xml").write_text(nodes)
+        (tmp_path / "road.edg.xml").write_text(edges)
+        out = tmp_path / "road.net.xml"
+        result = subprocess.run(
+            [
+                binary,
+                "--node-files",
+                str(tmp_path / "road.nod.xml"),
+                "--edge-files",
+                str(tmp_path / "road.edg.xml"),
+                "--output-file",
+                str(out),
+                "--no-warnings",
+                "true",
+                *options,
+            ],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        if result.returncode != 0 or not out.exists():
+            raise NetworkBuildError(f"netconvert failed: {result.stderr.strip()[:500]}")
+        os.replace(out, target)
+    return target

@@ -1,0 +1,65 @@
+"""The ``ideal`` sensor: the controller sees SUMO's ground truth of the in-path target.
+
+It stays available next to the radar/camera fusion as the reference against which sensor
+effects are measured (``--sensors ideal``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from acc_sumo.controller.base import Target
+from acc_sumo.sumo_adapter import TrafficTruth, VehicleTruth
+
+
+@dataclass(frozen=True)
+class InPathParams:
+    """Which vehicle is "the target" (SPEC section 1: "target in path")."""
+
+    ego_width_m: float
+    """Width of the ego body, the path corridor."""
+    max_range_m: float = 174.0
+    """Longest gap at which a target is reported (Delphi ESR long-range mode: 174 m)."""
+
+
+def in_path_vehicle(truth: TrafficTruth, params: InPathParams) -> VehicleTruth | None:
+    """Nearest vehicle ahead whose body overlaps the ego's corridor laterally.
+
+    Chosen definition of "in path": the front bumper is ahead of the ego's front bumper
+    (``gap_m > -length``; a negative gap is an overlap, i.e. a collision), within range, and
+    the lateral extents overlap
+    (``|lateral| < (w_ego + w_target) / 2``): exactly the vehicles the ego could hit. A cut-in
+    becomes the target when its body starts to cross into the ego's corridor.
+    """
+    best: VehicleTruth | None = None
+    for vehicle in truth.vehicles:
+        overlap = abs(vehicle.lateral_m) < 0.5 * (params.ego_width_m + vehicle.width_m)
+        ahead = vehicle.gap_m + vehicle.length_m > 0.0 and vehicle.gap_m <= params.max_range_m
+        if overlap and ahead and (best is None or vehicle.gap_m < best.gap_m):
+            best = vehicle
+    return best
+
+
+class IdealSensor:
+    """Perfect perception of the in-path target: no noise, no delay, no dropouts."""
+
+    name = "ideal"
+
+    def __init__(self, params: InPathParams) -> None:
+        self.params = params
+
+    def reset(self) -> None:
+        """The ideal sensor keeps no state."""
+
+    def observe(self, truth: TrafficTruth) -> Target | None:
+        """The true in-path target, or ``None`` when the path is free."""
+        vehicle = in_path_vehicle(truth, self.params)
+        if vehicle is None:
+            return None
+        return Target(
+            gap_m=vehicle.gap_m,
+            v_lead_mps=vehicle.v_mps,
+            a_lead_mps2=vehicle.a_mps2,
+            lateral_m=vehicle.lateral_m,
+            track_id=vehicle.id,
+        )

@@ -1,0 +1,276 @@
+"""The one module that talks to SUMO (through ``libsumo``). It speaks our types.
+
+Reference points (STYLE point 9):
+
+- Positions are SUMO's: ``vehicle.getPosition`` is the centre of the **front bumper**; on our
+  straight road (``acc_sumo.road``) x is the distance along the road, +y is to the left.
+- ``gap_m`` of a vehicle is ``(x_front - length) - x_front_ego``: ego front bumper to that
+  vehicle's rear bumper, read from SUMO positions every step, never from our own bookkeeping.
+- ``lateral_m`` is the vehicle centre's y minus the ego centre's y (positive: to the left).
+- A vehicle that has left the network is simply absent from :class:`TrafficTruth`; "no leader"
+  is not SUMO's business here: the sensors choose the in-path target from the truth.
+
+The ego is a SUMO vehicle without a will of its own (speed mode 0, lane-change mode 0): each
+step it is put with ``moveToXY`` where the plant says, which SUMO applies during the next
+``simulationStep`` in place of its own motion, so collisions and every other vehicle's car
+following see the plant's ego. Traffic vehicles follow their speed profiles with
+``setSpeed`` (SUMO's safe-speed check stays on, so a follower will not drive through the ego)
+and perform their lane changes in SUMO's sublane model: a lane change is a sublane move of
+exactly the distance between the lane centres at ``lane_width / duration_s`` lateral speed.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import libsumo
+
+from acc_sumo.road import EDGE_ID, build_network
+from acc_sumo.scenario import Scenario, VehicleSpec
+
+EGO_ID = "ego"
+"""SUMO id of the host vehicle."""
+LATERAL_RESOLUTION_M = 0.4
+"""Sublane width of SUMO's sublane model: lane changes move vehicles laterally over time."""
+TRAFFIC_ACCEL_MPS2 = 4.0
+"""Traffic vehicles' acceleration capability: above any profile we ship, so profiles are met."""
+TRAFFIC_DECEL_MPS2 = 6.0
+"""Traffic vehicles' normal deceleration capability."""
+TRAFFIC_EMERGENCY_DECEL_MPS2 = 9.0
+"""Traffic vehicles' emergency deceleration (SUMO ``emergencyDecel``)."""
+LANE_CHANGE_LATERAL_ACCEL_MPS2 = 10.0
+"""Lateral acceleration of a lane change: high, so the lateral speed is almost constant at
+``lane_width / duration`` and a lane change lasts close to its ``duration_s``."""
+
+_running = False
+
+
+@dataclass(frozen=True)
+class VehicleTruth:
+    """Ground truth of one traffic vehicle relative to the ego, read from SUMO."""
+
+    id: str
+    """SUMO vehicle id (the scenario's ``id``)."""
+    lane: int
+    """Lane index SUMO assigns (0 = rightmost)."""
+    gap_m: float
+    """Ego front bumper to this vehicle's rear bumper (negative: behind)."""
+    lateral_m: float
+    """This vehicle's centre minus the ego's centre, positive to the left."""
+    v_mps: float
+    """Speed."""
+    a_mps2: float
+    """Acceleration over the last step."""
+    length_m: float
+    """Body length."""
+    width_m: float
+    """Body width."""
+
+
+@dataclass(frozen=True)
+class TrafficTruth:
+    """What SUMO says about the world at one instant."""
+
+    t_s: float
+    """Scenario time (0 at the first instant, when every vehicle is in place)."""
+    x_ego_m: float
+    """SUMO's ego front-bumper position along the road."""
+    vehicles: tuple[VehicleTruth, ...]
+    """Every traffic vehicle still on the road."""
+    collisions: tuple[str, ...]
+    """Ids of vehicles SUMO reports in a collision with the ego during the last step."""
+
+
+def _routes_xml(scenario: Scenario) -> str:
+    """SUMO route file: vehicle types, the one route, the ego and the traffic at t = 0."""
+    ego = scenario.ego
+    lines = [
+        "<routes>",
+        f'  <vType id="ego_type" length="{ego.length_m!r}" width="{ego.width_m!r}" '
+        'minGap="0" accel="20" decel="20" emergencyDecel="20" sigma="0" maxSpeed="70" '
+        'latAlignment="center" color="1,0,0"/>',
+    ]
+    for vehicle in scenario.vehicles:
+        lines.append(
+            f'  <vType id={quoteattr("type_" + vehicle.id)} length="{vehicle.length_m!r}" '
+            f'width="{vehicle.width_m!r}" accel="{TRAFFIC_ACCEL_MPS2}" '
+            f'decel="{TRAFFIC_DECEL_MPS2}" emergencyDecel="{TRAFFIC_EMERGENCY_DECEL_MPS2}" '
+            f'sigma="0" maxSpeed="70" latAlignment="center" '
+            f'lcAccelLat="{LANE_CHANGE_LATERAL_ACCEL_MPS2}"/>'
+        )
+    lines.append(f'  <route id="main" edges="{EDGE_ID}"/>')
+    lines.append(
+        f'  <vehicle id="{EGO_ID}" type="ego_type" route="main" depart="0" '
+        f'departLane="{ego.lane}" departPos="{scenario.ego_start_m!r}" '
+        f'departSpeed="{ego.speed_mps!r}" insertionChecks="none"/>'
+    )
+    for vehicle in scenario.vehicles:
+        lines.append(
+            f"  <vehicle id={quoteattr(vehicle.id)} type={quoteattr('type_' + vehicle.id)} "
+            f'route="main" depart="0" departLane="{vehicle.lane}" '
+            f'departPos="{scenario.vehicle_start_front_m(vehicle)!r}" '
+            f'departSpeed="{vehicle.speed_mps!r}" insertionChecks="none"/>'
+        )
+    lines.append("</routes>")
+    return "\n".join(lines) + "\n"
+
+
+class SumoTraffic:
+    """A running SUMO simulation of one scenario (libsumo allows one per process)."""
+
+    def __init__(self, scenario: Scenario, network_cache_dir: Path | None = None) -> None:
+        self.scenario = scenario
+        self.network_cache_dir = network_cache_dir
+        self._step_index = 0
+        self._t0_sumo_s = 0.0
+        self._lane_centre_y: dict[int, float] = {}
+        self._pending_lane_changes: dict[str, list] = {}
+        self._tmp: tempfile.TemporaryDirectory[str] | None = None
+
+    # --- life cycle -------------------------------------------------------------------------
+    def start(self) -> TrafficTruth:
+        """Build the road, start SUMO headless, put every vehicle in place; truth at t = 0."""
+        global _running
+        if _running:
+            raise RuntimeError("libsumo runs one simulation per process; close the other first")
+        network = build_network(self.scenario.road, self.network_cache_dir)
+        self._tmp = tempfile.TemporaryDirectory(prefix="acc-sumo-")
+        routes = Path(self._tmp.name) / "scenario.rou.xml"
+        routes.write_text(_routes_xml(self.scenario))
+        libsumo.start(
+            [
+                "sumo",
+                "--net-file",
+                str(network),
+                "--route-files",
+                str(routes),
+                "--step-length",
+                repr(self.scenario.step_s),
+                "--lateral-resolution",
+                repr(LATERAL_RESOLUTION_M),
+                "--step-method.ballistic",
+                "true",
+                "--time-to-teleport",
+                "-1",
+                "--collision.action",
+                "warn",
+                "--collision.check-junctions",
+                "true",
+                "--collision.mingap-factor",
+                "0",
+                "--seed",
+                str(self.scenario.seed),
+                "--no-step-log",
+                "true",
+                "--no-warnings",
+                "true",
+                "--xml-validation",
+                "never",
+            ]
+        )
+        _running = True
+        libsumo.simulationStep()  # inserts everybody at their depart positions
+        self._t0_sumo_s = libsumo.simulation.getTime()
+        missing = {EGO_ID, *(v.id for v in self.scenario.vehicles)} - set(
+            libsumo.vehicle.getIDList()
+        )
+        if missing:
+            self.close()
+            raise RuntimeError(f"SUMO did not insert {sorted(missing)}")
+        libsumo.vehicle.setSpeedMode(EGO_ID, 0)
+        libsumo.vehicle.setLaneChangeMode(EGO_ID, 0)
+        for vehicle in self.scenario.vehicles:
+            libsumo.vehicle.setLaneChangeMode(vehicle.id, 0)
+            self._pending_lane_changes[vehicle.id] = list(vehicle.lane_changes)
+        for lane in range(self.scenario.road.lanes):
+            shape = libsumo.lane.getShape(f"{EDGE_ID}_{lane}")
+            self._lane_centre_y[lane] = shape[0][1]
+        self._step_index = 0
+        return self._truth(collisions=())
+
+    def close(self) -> None:
+        """Stop SUMO and remove temporary files (safe to call twice)."""
+        global _running
+        if _running:
+            libsumo.close()
+            _running = False
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+    def __enter__(self) -> SumoTraffic:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- stepping ---------------------------------------------------------------------------
+    def step(self, x_ego_m: float, v_ego_mps: float) -> TrafficTruth:
+        """Advance one step: traffic acts, the ego is placed at the plant's new state."""
+        step_s = self.scenario.step_s
+        t_now = self._step_index * step_s
+        t_next = t_now + step_s
+        present = set(libsumo.vehicle.getIDList())
+        for vehicle in self.scenario.vehicles:
+            if vehicle.id not in present:
+                continue
+            libsumo.vehicle.setSpeed(vehicle.id, vehicle.speed_at(t_next))
+            self._start_due_lane_changes(vehicle, t_now, t_next)
+        lane = self.scenario.ego.lane
+        libsumo.vehicle.moveToXY(
+            EGO_ID, EDGE_ID, lane, x_ego_m, self._lane_centre_y[lane], angle=90.0, keepRoute=1
+        )
+        libsumo.vehicle.setSpeed(EGO_ID, v_ego_mps)
+        libsumo.simulationStep()
+        self._step_index += 1
+        collisions = tuple(
+            c.victim if c.collider == EGO_ID else c.collider
+            for c in libsumo.simulation.getCollisions()
+            if EGO_ID in (c.collider, c.victim)
+        )
+        return self._truth(collisions)
+
+    def _start_due_lane_changes(self, vehicle: VehicleSpec, t_now: float, t_next: float) -> None:
+        """Issue the lane changes whose start time falls in ``[t_now, t_next)``."""
+        pending = self._pending_lane_changes[vehicle.id]
+        eps = 1e-9
+        while pending and pending[0].at_s < t_next - eps:
+            change = pending.pop(0)
+            if change.at_s < t_now - eps:
+                continue
+            y_now = libsumo.vehicle.getPosition(vehicle.id)[1]
+            lateral_distance = self._lane_centre_y[change.to_lane] - y_now
+            libsumo.vehicle.setMaxSpeedLat(vehicle.id, abs(lateral_distance) / change.duration_s)
+            libsumo.vehicle.changeSublane(vehicle.id, lateral_distance)
+
+    # --- reading ----------------------------------------------------------------------------
+    def _truth(self, collisions: tuple[str, ...]) -> TrafficTruth:
+        x_ego, y_ego = libsumo.vehicle.getPosition(EGO_ID)
+        specs = {v.id: v for v in self.scenario.vehicles}
+        vehicles = []
+        for vehicle_id in libsumo.vehicle.getIDList():
+            if vehicle_id == EGO_ID:
+                continue
+            spec = specs[vehicle_id]
+            x, y = libsumo.vehicle.getPosition(vehicle_id)
+            vehicles.append(
+                VehicleTruth(
+                    id=vehicle_id,
+                    lane=libsumo.vehicle.getLaneIndex(vehicle_id),
+                    gap_m=(x - spec.length_m) - x_ego,
+                    lateral_m=y - y_ego,
+                    v_mps=libsumo.vehicle.getSpeed(vehicle_id),
+                    a_mps2=libsumo.vehicle.getAcceleration(vehicle_id),
+                    length_m=spec.length_m,
+                    width_m=spec.width_m,
+                )
+            )
+        return TrafficTruth(
+            t_s=round(libsumo.simulation.getTime() - self._t0_sumo_s, 9),
+            x_ego_m=x_ego,
+            vehicles=tuple(vehicles),
+            collisions=collisions,
+        )

@@ -1,0 +1,70 @@
+import pytest
+
+from acc_sumo.controller.acc import AccController, AccParams
+from acc_sumo.controller.base import Observation, Target
+from acc_sumo.controller.cruise import CruiseParams, cruise_acceleration_mps2
+from acc_sumo.controller.lqr import LqrFollowLaw
+from acc_sumo.controller.modes import ModeSwitch, ModeSwitchParams
+
+
+def test_cruise_law_is_capped_and_jerk_limited():
+    params = CruiseParams()
+    first = cruise_acceleration_mps2(params, 15.0, 25.0, 0.0, 0.05)
+    assert first == pytest.approx(params.jerk_max_mps3 * 0.05)
+    a = 0.0
+    for _ in range(100):
+        a = cruise_acceleration_mps2(params, 15.0, 25.0, a, 0.05)
+    assert a == pytest.approx(params.accel_max_mps2)
+    for _ in range(100):
+        a = cruise_acceleration_mps2(params, 24.0, 25.0, a, 0.05)
+    assert a == pytest.approx(params.speed_gain_per_s * 1.0)
+    for _ in range(100):
+        a = cruise_acceleration_mps2(params, 40.0, 25.0, a, 0.05)
+    assert a == pytest.approx(-params.decel_max_mps2)
+
+
+def test_mode_switch_enters_at_once_and_releases_after_hold():
+    switch = ModeSwitch(ModeSwitchParams(release_s=1.0))
+    assert switch.update(0.0, False) == "cruise"
+    assert switch.update(0.05, True) == "follow"
+    assert switch.update(0.5, False) == "follow"
+    assert switch.update(1.0, False) == "follow"
+    assert switch.update(1.05, False) == "cruise"
+
+
+def _obs(t, target, v=20.0):
+    return Observation(t_s=t, v_ego_mps=v, a_ego_mps2=0.0, set_speed_mps=25.0, target=target)
+
+
+def test_acc_uses_lqr_in_follow_and_logs_spacing_terms():
+    acc = AccController(LqrFollowLaw(), 0.05)
+    acc.step(_obs(0.0, None))
+    assert acc.log()["mode"] == "cruise"
+    target = Target(gap_m=30.0, v_lead_mps=15.0)
+    a_des = acc.step(_obs(0.05, target))
+    log = acc.log()
+    assert log["mode"] == "follow"
+    l = acc.params.spacing.min_spacing_m
+    assert log["d_safe_m"] == pytest.approx(20.0 + 5.0 + l)
+    assert log["dd_m"] == pytest.approx(30.0 - (25.0 + l))
+    assert log["dv_mps"] == pytest.approx(-5.0)
+    k = acc.follow_law.gain
+    assert a_des == pytest.approx(-(k[0] * (5.0 - l) + k[1] * -5.0))
+
+
+def test_production_option_never_accelerates_beyond_the_cruise_law():
+    far_fast_lead = Target(gap_m=150.0, v_lead_mps=40.0)
+    paper = AccController(LqrFollowLaw(), 0.05)
+    production = AccController(LqrFollowLaw(), 0.05, AccParams(limit_to_set_speed=True))
+    a_paper = paper.step(_obs(0.0, far_fast_lead, v=25.0))
+    a_production = production.step(_obs(0.0, far_fast_lead, v=25.0))
+    assert a_paper > 5.0
+    assert a_production <= 0.0 + 1e-12
+
+
+def test_missing_target_is_coasted_during_hold():
+    acc = AccController(LqrFollowLaw(), 0.05)
+    acc.step(_obs(0.0, Target(gap_m=30.0, v_lead_mps=20.0)))
+    acc.step(_obs(0.05, None))
+    assert acc.log()["mode"] == "follow"
+    assert acc.log()["d_safe_m"] == pytest.approx(20.0 + acc.params.spacing.min_spacing_m)

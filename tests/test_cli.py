@@ -1,0 +1,156 @@
+"""The command line: outputs on disk, --help, and one clear line for every bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from shipped_runs import SCENARIOS
+
+from acc_sumo.cli import main
+
+VALID = """\
+title = "t"
+duration_s = 2.0
+[ego]
+speed_mps = 10.0
+set_speed_mps = 12.0
+[[vehicles]]
+id = "lead"
+lane = 0
+gap_m = 30.0
+speed_mps = 10.0
+"""
+
+
+def test_run_writes_trace_and_metrics(tmp_path):
+    out = tmp_path / "fig7"
+    completed = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "acc_sumo",
+            "run",
+            str(SCENARIOS / "cut_in/paper_fig7.toml"),
+            "--controller",
+            "lqr",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert completed.returncode == 0, completed.stderr
+    trace = pd.read_parquet(out / "trace.parquet")
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert len(trace) == 401 and trace["t_s"].iloc[-1] == pytest.approx(20.0)
+    for key in [
+        "collision",
+        "min_gap_m",
+        "min_ttc_s",
+        "max_accel_mps2",
+        "max_decel_mps2",
+        "max_abs_jerk_mps3",
+        "max_speed_mps",
+        "final_speed_mps",
+        "wall_time_s",
+    ]:
+        assert key in metrics
+    assert metrics["min_gap_m"] == pytest.approx(trace["gap_m"].min())
+    assert (out / "scenario.toml").read_text() == (SCENARIOS / "cut_in/paper_fig7.toml").read_text()
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["run", "--help"]], ids=["top", "run"])
+def test_help_explains_itself(argv, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 0
+    text = capsys.readouterr().out
+    assert "usage: acc-sumo" in text
+    assert ("--controller" in text) if argv[0] == "run" else ("run" in text)
+
+
+def _replace(old: str, new: str) -> str:
+    assert old in VALID
+    return VALID.replace(old, new)
+
+
+BAD_SCENARIOS = {
+    "malformed_toml": ('title = "t\n', "", "not valid TOML"),
+    "unknown_key": (_replace("gap_m = 30.0", "gap = 30.0"), "vehicles[0]", "did you mean 'gap_m'"),
+    "wrong_type": (
+        _replace("[ego]\nspeed_mps = 10.0", '[ego]\nspeed_mps = "fast"'),
+        "ego.speed_mps",
+        "expected a number",
+    ),
+    "missing_key": (_replace("set_speed_mps = 12.0\n", ""), "ego", "set_speed_mps"),
+    "zero_duration": (_replace("duration_s = 2.0", "duration_s = 0.0"), "duration_s", ""),
+    "negative_step": (
+        _replace("duration_s = 2.0", "duration_s = 2.0\nstep_s = -0.05"),
+        "step_s",
+        "",
+    ),
+    "lane_missing": (_replace("lane = 0", "lane = 2"), "vehicles[0].lane", "does not exist"),
+    "overlap_at_t0": (_replace("gap_m = 30.0", "gap_m = -1.0"), "vehicles[0].gap_m", "overlap"),
+    "profile_not_increasing": (
+        VALID + "speed_profile = [[0.0, 10.0], [5.0, 12.0], [4.0, 12.0]]\n",
+        "vehicles[0].speed_profile",
+        "increasing",
+    ),
+    "negative_speed": (
+        _replace("gap_m = 30.0\nspeed_mps = 10.0", "gap_m = 30.0\nspeed_mps = -1.0"),
+        "vehicles[0].speed_mps",
+        "",
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_SCENARIOS))
+def test_bad_scenario_gives_one_line_naming_file_and_key(name, tmp_path, capsys):
+    text, key, fragment = BAD_SCENARIOS[name]
+    path = tmp_path / f"{name}.toml"
+    path.write_text(text)
+    code = main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert str(path) in lines[0] and key in lines[0] and fragment in lines[0], lines[0]
+    assert not (tmp_path / "out" / "trace.parquet").exists()
+
+
+def test_missing_scenario_file(tmp_path, capsys):
+    code = main(["run", str(tmp_path / "nope.toml"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and "nope.toml" in err and "not found" in err
+
+
+def test_unwritable_out_dir_fails_before_simulating(tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    scenario = tmp_path / "ok.toml"
+    scenario.write_text(VALID)
+    code = main(["run", str(scenario), "--out", str(blocker / "sub"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--out" in err and "cannot write" in err
+
+
+def test_exit_code_and_no_traceback_from_a_real_process(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text(_replace("gap_m = 30.0", "gap = 30.0"))
+    completed = subprocess.run(
+        [sys.executable, "-m", "acc_sumo", "run", str(path), "--quiet"],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=tmp_path,
+    )
+    assert completed.returncode == 2
+    assert "Traceback" not in completed.stderr
+    assert completed.stderr.count("\n") == 1
+    assert Path(tmp_path / "results").exists() is False

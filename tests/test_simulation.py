@@ -1,0 +1,110 @@
+"""Closed-loop behaviour on the shipped scenarios and the physics of steady following."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from shipped_runs import SHIPPED, shipped_run
+
+from acc_sumo.controller.lqr import LqrParams, lqr_gain
+from acc_sumo.controller.spacing import SpacingParams
+from acc_sumo.scenario import parse_scenario
+from acc_sumo.simulation import SimulationSettings, run_scenario
+
+REQUIRED_COLUMNS = [
+    "t_s",
+    "mode",
+    "x_ego_m",
+    "v_ego_mps",
+    "a_ego_mps2",
+    "a_des_mps2",
+    "jerk_mps3",
+    "gap_m",
+    "v_lead_mps",
+    "d_safe_m",
+    "dd_m",
+    "dv_mps",
+    "torque_nm",
+    "brake_pressure",
+    "actuator",
+]
+
+
+def test_cut_in_cruises_then_settles_behind_the_cut_in_car():
+    trace = shipped_run("cut_in/paper_fig7.toml").trace
+    before = trace[trace["t_s"] < 7.0]
+    assert (before["mode"] == "cruise").all()
+    assert before["v_ego_mps"].iloc[-1] > 23.5, "host should approach its 25 m/s set speed"
+    assert before["v_ego_mps"].is_monotonic_increasing
+    after = trace[trace["t_s"] > 7.2]
+    assert (after["mode"] == "follow").all()
+    assert trace["v_ego_mps"].iloc[-1] == pytest.approx(15.0, abs=0.5)
+    assert not trace["collision"].any()
+
+
+def test_lqr_a_des_on_the_trace_is_minus_k_x():
+    trace = shipped_run("cut_in/paper_fig7.toml").trace
+    follow = trace[trace["mode"] == "follow"]
+    x = follow[["dd_m", "dv_mps", "a_ego_mps2"]].to_numpy()
+    expected = -x @ lqr_gain(LqrParams())
+    np.testing.assert_allclose(follow["a_des_mps2"], expected, atol=1e-9)
+    assert len(follow) > 200
+
+
+def test_steady_following_gap_equals_the_spacing_formula():
+    """A lead at constant 20 m/s: the host settles at d = tau1 v + l (dv = 0)."""
+    scenario = parse_scenario(
+        {
+            "title": "steady follow",
+            "duration_s": 60.0,
+            "ego": {"speed_mps": 18.0, "set_speed_mps": 30.0},
+            "vehicles": [{"id": "lead", "lane": 0, "gap_m": 30.0, "speed_mps": 20.0}],
+        }
+    )
+    trace = run_scenario(scenario, SimulationSettings()).trace
+    end = trace[trace["t_s"] > 55.0]
+    spacing = SpacingParams()
+    expected_gap = spacing.time_gap_s * 20.0 + spacing.min_spacing_m
+    assert end["v_ego_mps"].to_numpy() == pytest.approx(20.0, abs=0.05)
+    assert end["gap_m"].to_numpy() == pytest.approx(expected_gap, abs=0.1)
+    assert end["d_safe_m"].to_numpy() == pytest.approx(expected_gap, abs=0.1)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_shipped_scenarios_run_with_lqr_and_look_plausible(path):
+    relative = f"{path.parent.name}/{path.name}"
+    result = shipped_run(relative)
+    trace, metrics = result.trace, result.metrics
+    assert set(REQUIRED_COLUMNS) <= set(trace.columns)
+    assert not metrics["collision"]
+    assert metrics["ended_by"] == "duration"
+    assert (trace["v_ego_mps"] >= 0).all()
+    assert trace["a_ego_mps2"].between(-10.0, 8.0).all()
+    assert set(trace["actuator"]) <= {"drive", "brake"}
+    driving = trace["actuator"] == "drive"
+    assert (trace.loc[driving, "brake_pressure"] == 0).all()
+    assert (trace.loc[~driving, "torque_nm"] == 0).all()
+    assert np.allclose(np.diff(trace["t_s"]), 0.05)
+
+
+def test_stopped_target_host_creeps_up_and_stops_at_the_minimum_spacing():
+    trace = shipped_run("stop_and_go/paper_table3.toml").trace
+    spacing = SpacingParams()
+    assert trace["v_ego_mps"].max() > 0.5
+    assert trace["v_ego_mps"].iloc[-1] < 0.05
+    assert trace["gap_m"].iloc[-1] == pytest.approx(spacing.min_spacing_m, abs=0.5)
+
+
+def test_stop_and_go_host_comes_to_rest_and_pulls_away():
+    trace = shipped_run("stop_and_go/lead_stop_and_go.toml").trace
+    stops = trace[(trace["t_s"] > 14) & (trace["t_s"] < 22)]
+    assert stops["v_ego_mps"].min() < 0.05
+    # the paper's LQR trails a braking lead by dd = -5.17 b (b = 1 m/s^2): it stops ~0.6 m short
+    assert 0.3 < trace["gap_m"].min() < 2.0
+    assert trace["v_ego_mps"].iloc[-1] == pytest.approx(10.0, abs=1.0)
+
+
+def test_approach_settles_behind_the_slower_car():
+    trace = shipped_run("approach/paper_fig8.toml").trace
+    assert trace["v_ego_mps"].iloc[-1] == pytest.approx(25.0, abs=0.5)
+    assert (trace["mode"] == "follow").all()

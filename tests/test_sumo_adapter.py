@@ -1,0 +1,82 @@
+"""The co-simulation with real SUMO: placement of the ego, ground truth, traffic behaviour."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from shipped_runs import shipped_run
+
+from acc_sumo.road import build_network
+from acc_sumo.scenario import RoadSpec, parse_scenario
+from acc_sumo.simulation import SimulationSettings, run_scenario
+
+
+@pytest.mark.parametrize(
+    "scenario",
+    ["cut_in/paper_fig7.toml", "approach/paper_fig8.toml", "stop_and_go/lead_stop_and_go.toml"],
+)
+def test_sumo_ego_position_equals_plant_within_1cm_at_every_step(scenario):
+    trace = shipped_run(scenario).trace
+    error = (trace["x_ego_sumo_m"] - trace["x_ego_m"]).abs()
+    assert error.max() < 0.01, f"max |x_sumo - x_plant| = {error.max():.4f} m"
+
+
+def test_true_gap_comes_from_sumo_and_matches_kinematics():
+    """Lead at constant 25 m/s from 100 m: gap(t) = 100 + 25 t - (x_ego(t) - x_ego(0))."""
+    trace = shipped_run("approach/paper_fig8.toml").trace
+    expected = 100.0 + 25.0 * trace["t_s"] - (trace["x_ego_m"] - trace["x_ego_m"].iloc[0])
+    error = (trace["gap_m"] - expected).abs().max()
+    assert error < 1e-6, f"gap differs from kinematics by {error:.2e} m"
+    assert np.allclose(trace["v_lead_mps"], 25.0)
+
+
+def test_lead_follows_its_speed_profile():
+    trace = shipped_run("stop_and_go/lead_stop_and_go.toml").trace
+    profile_t = [0, 5, 15, 20, 30, 40, 50, 55, 65]
+    profile_v = [10, 10, 0, 0, 10, 10, 0, 0, 10]
+    expected = np.interp(trace["t_s"], profile_t, profile_v)
+    error = np.abs(trace["v_lead_mps"] - expected).max()
+    assert error < 1e-6, f"lead speed off its profile by {error:.3g} m/s"
+
+
+def test_cut_in_moves_laterally_over_its_duration():
+    trace = shipped_run("cut_in/paper_fig7.toml").trace
+    lateral = trace["lateral_lead_m"].dropna()
+    assert (np.diff(lateral.to_numpy()) <= 1e-9).all(), "lateral offset must decrease"
+    # in path from 1.6 m (body overlap), centred at the end: 1.6 m of the 3.5 m change
+    in_path_s = trace.loc[lateral.index, "t_s"]
+    centred = in_path_s[lateral.abs() < 1e-6].iloc[0]
+    entered = in_path_s.iloc[0]
+    lateral_speed = (lateral.iloc[0] - 0.0) / (centred - entered)
+    assert lateral_speed == pytest.approx(3.5 / 2.0, rel=0.1)
+    assert 6.9 <= entered <= 7.2, f"cut-in entered the path at {entered} s"
+
+
+def test_network_is_cached_by_content(network_cache):
+    road = RoadSpec(lanes=3, length_m=1234.0)
+    first = build_network(road, network_cache)
+    mtime = first.stat().st_mtime_ns
+    again = build_network(road, network_cache)
+    assert again == first and again.stat().st_mtime_ns == mtime
+    other = build_network(RoadSpec(lanes=2, length_m=1234.0), network_cache)
+    assert other != first
+    text = first.read_text()
+    assert 'id="road_2"' in text and 'length="1234.00"' in text
+
+
+def test_collision_ends_the_run_and_is_reported():
+    scenario = parse_scenario(
+        {
+            "title": "ram a parked car",
+            "duration_s": 20.0,
+            "ego": {"speed_mps": 25.0, "set_speed_mps": 25.0},
+            "vehicles": [{"id": "parked", "lane": 0, "gap_m": 10.0, "speed_mps": 0.0}],
+        }
+    )
+    result = run_scenario(scenario, SimulationSettings())
+    assert result.metrics["collision"] is True
+    assert result.metrics["ended_by"] == "collision"
+    assert result.trace["collision"].iloc[-1]
+    assert result.metrics["sim_time_s"] < 5.0
+    assert result.metrics["min_gap_m"] <= 0.0
+    assert result.trace["target_id"].iloc[-1] == "parked"
