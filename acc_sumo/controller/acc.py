@@ -27,7 +27,7 @@ class AccParams:
 
 
 class AccController:
-    """Upper controller honouring the :class:`~acc_sumo.controller.base.UpperController` contract."""
+    """Upper controller honouring the ``UpperController`` contract of ``controller.base``."""
 
     def __init__(self, follow_law: FollowLaw, step_s: float, params: AccParams | None = None):
         self.follow_law = follow_law

@@ -44,12 +44,12 @@ def test_acc_uses_lqr_in_follow_and_logs_spacing_terms():
     a_des = acc.step(_obs(0.05, target))
     log = acc.log()
     assert log["mode"] == "follow"
-    l = acc.params.spacing.min_spacing_m
-    assert log["d_safe_m"] == pytest.approx(20.0 + 5.0 + l)
-    assert log["dd_m"] == pytest.approx(30.0 - (25.0 + l))
+    min_gap = acc.params.spacing.min_spacing_m
+    assert log["d_safe_m"] == pytest.approx(20.0 + 5.0 + min_gap)
+    assert log["dd_m"] == pytest.approx(30.0 - (25.0 + min_gap))
     assert log["dv_mps"] == pytest.approx(-5.0)
     k = acc.follow_law.gain
-    assert a_des == pytest.approx(-(k[0] * (5.0 - l) + k[1] * -5.0))
+    assert a_des == pytest.approx(-(k[0] * (5.0 - min_gap) + k[1] * -5.0))
 
 
 def test_production_option_never_accelerates_beyond_the_cruise_law():
