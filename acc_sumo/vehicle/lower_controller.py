@@ -1,0 +1,146 @@
+"""Lower controller: drive/brake switch, inverse-model feed-forward, PID (Sec. 4, Eq. 27-29).
+
+``a_des`` (from the upper controller) -> switch on a_r(v) (Eq. 29) -> feed-forward torque (Eq. 27)
+or pressure (Eq. 28) + PID on ``e = a_des - a_h`` -> ``ActuatorCommand`` for the plant.
+"""
+
+from __future__ import annotations
+
+import math
+
+from acc_sumo.vehicle import dynamics
+from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
+from acc_sumo.vehicle.plant import Actuator, ActuatorCommand
+
+__all__ = ["LowerController"]
+
+
+class LowerController:
+    """Turn a desired acceleration into a motor-torque or brake-pressure command.
+
+    Parameters
+    ----------
+    vehicle
+        Table 2 data used by the inverse model (Eq. 27-29).
+    params
+        PID gains, hysteresis band and anti-windup choices.
+    actuators
+        Limits the command is clipped to (torque, power, pressure).
+
+    Notes
+    -----
+    Switch (SPEC 7): with the coasting acceleration a_r(v) of Eq. (29), change to the motor when
+    ``a_des > a_r + band``, to the brake when ``a_des < a_r - band``, otherwise keep the current
+    actuator. The first step picks drive if ``a_des >= a_r`` else brake.
+
+    PID in actuator units (a decision, the paper does not say where the PID output enters):
+    ``T = T_ff + (K_p e + K_i int e + K_d de/dt)`` when driving and
+    ``P = P_ff - (K_p e + K_i int e + K_d de/dt)`` when braking (a car decelerating too little,
+    e < 0, gets more pressure). The alternative, a PID in the acceleration domain
+    (``a_cmd = a_des + PID(e)`` fed through the inverse model), makes K_p = 5 a loop gain of 5 on
+    the acceleration; sampled at 20 Hz against any realistic actuator lag and dead time that loop
+    is unstable. In actuator units the same gains are a gentle correction around the feed-forward
+    (5 N*m vs. the inverse model's 15 N*m per m/s^2; 5 kPa vs. 153 kPa per m/s^2), and the
+    feed-forward does the bulk of the work.
+
+    Anti-windup (open in the paper): conditional integration -- the integrator is not advanced
+    while the unclipped command lies beyond a limit (0, torque/power envelope, P_max) and the error
+    pushes it further out. On a drive/brake switch the integrator and the derivative memory are
+    reset: the integral is in N*m or kPa and cannot be handed to the other actuator.
+
+    The command for the inactive actuator is 0 (drive -> pressure 0, brake -> torque 0).
+    """
+
+    def __init__(
+        self,
+        vehicle: VehicleParams = VehicleParams(),  # noqa: B008 (frozen, immutable default)
+        params: LowerControllerParams = LowerControllerParams(),  # noqa: B008
+        actuators: ActuatorParams = ActuatorParams(),  # noqa: B008
+    ) -> None:
+        self.vehicle = vehicle
+        self.params = params
+        self.actuators = actuators
+        self._actuator: Actuator | None = None
+        self._integral = 0.0
+        self._prev_error: float | None = None
+        self.reset()
+
+    @property
+    def actuator(self) -> Actuator | None:
+        """Actuator chosen at the last step (None after ``reset``, before the first step)."""
+        return self._actuator
+
+    @property
+    def integral(self) -> float:
+        """Integrator state, int e dt in (m/s^2) s (for logging)."""
+        return self._integral
+
+    def reset(self) -> None:
+        """Forget the actuator choice, the integrator and the derivative memory."""
+        self._actuator = None
+        self._integral = 0.0
+        self._prev_error = None
+
+    def step(self, a_des_mps2: float, v_mps: float, a_mps2: float, dt_s: float) -> ActuatorCommand:
+        """One control period: switch, feed-forward, PID, clip.
+
+        Parameters
+        ----------
+        a_des_mps2
+            Desired acceleration from the upper controller.
+        v_mps, a_mps2
+            Measured host speed and acceleration.
+        dt_s
+            Control period (the integrator and derivative step).
+        """
+        if not (math.isfinite(dt_s) and dt_s > 0.0):
+            raise ValueError(f"dt_s must be finite and > 0, got {dt_s}")
+        p, c = self.vehicle, self.params
+        v = max(0.0, float(v_mps))
+
+        # Drive/brake switch with hysteresis around the coasting acceleration (Eq. 29).
+        a_r = float(dynamics.coasting_acceleration_mps2(p, v))
+        previous = self._actuator
+        if previous is None:
+            actuator: Actuator = "drive" if a_des_mps2 >= a_r else "brake"
+        elif a_des_mps2 > a_r + c.switch_band_mps2:
+            actuator = "drive"
+        elif a_des_mps2 < a_r - c.switch_band_mps2:
+            actuator = "brake"
+        else:
+            actuator = previous
+        if previous is not None and actuator != previous and c.reset_integrator_on_switch:
+            self._integral = 0.0
+            self._prev_error = None
+        self._actuator = actuator
+
+        # PID on the acceleration error, output in the active actuator's unit.
+        error = float(a_des_mps2) - float(a_mps2)
+        derivative = 0.0 if self._prev_error is None else (error - self._prev_error) / dt_s
+        self._prev_error = error
+        integral_next = self._integral + error * dt_s
+
+        if actuator == "drive":
+            feedforward = float(dynamics.feedforward_torque_nm(p, a_des_mps2, v))
+            upper = dynamics.motor_torque_limit_nm(p, self.actuators, v)
+            sign = 1.0  # more torque when accelerating too little
+        else:
+            feedforward = float(dynamics.feedforward_pressure_kpa(p, a_des_mps2, v))
+            upper = self.actuators.brake_pressure_max_kpa
+            sign = -1.0  # more pressure when decelerating too little
+
+        def command(integral: float) -> float:
+            return feedforward + sign * (c.kp * error + c.ki * integral + c.kd * derivative)
+
+        raw = command(integral_next)
+        # Conditional integration: freeze the integrator if integrating pushes deeper into a limit.
+        winding_up = (raw > upper and sign * error > 0.0) or (raw < 0.0 and sign * error < 0.0)
+        if c.anti_windup == "conditional" and winding_up:
+            raw = command(self._integral)
+        else:
+            self._integral = integral_next
+        value = min(max(raw, 0.0), upper)
+
+        if actuator == "drive":
+            return ActuatorCommand(torque_nm=value, brake_pressure_kpa=0.0, actuator="drive")
+        return ActuatorCommand(torque_nm=0.0, brake_pressure_kpa=value, actuator="brake")

@@ -1,0 +1,181 @@
+"""Parameters of the electric-vehicle plant and its lower controller.
+
+Vehicle data are the paper's Table 2 (Wu et al., MSSP 2024). Actuator lags and limits and the PID
+anti-windup are not given in the paper (SPEC section 11, "open"); each choice is stated, with its
+reason, in the docstring of its field. Vary parameters with ``dataclasses.replace``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Literal
+
+__all__ = ["ActuatorParams", "AntiWindup", "LowerControllerParams", "VehicleParams"]
+
+AntiWindup = Literal["conditional", "none"]
+
+
+def _check_finite(obj: object) -> None:
+    """Raise ValueError if any float field of a parameter dataclass is NaN or infinite."""
+    for field in fields(obj):  # type: ignore[arg-type]
+        value = getattr(obj, field.name)
+        is_number = isinstance(value, float | int) and not isinstance(value, bool)
+        if is_number and not math.isfinite(value):
+            raise ValueError(f"{type(obj).__name__}.{field.name} must be finite, got {value}")
+
+
+def _require(condition: bool, obj: object, name: str, rule: str) -> None:
+    """Raise ValueError naming the field and the rule it breaks."""
+    if not condition:
+        value = getattr(obj, name)
+        raise ValueError(f"{type(obj).__name__}.{name} must be {rule}, got {value}")
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Longitudinal model of the host electric vehicle, paper Table 2 and Eq. (3)-(4)."""
+
+    mass_kg: float = 250.0
+    """m, vehicle mass (Table 2)."""
+    drivetrain_efficiency: float = 0.92
+    """eta, mechanical efficiency from motor to wheel (Table 2, Eq. 3), in (0, 1]."""
+    final_drive_ratio: float = 4.1
+    """i0, final drive (reducer) ratio, motor speed / wheel speed (Table 2, Eq. 3)."""
+    wheel_radius_m: float = 0.225
+    """r, rolling radius of the wheel (Table 2, Eq. 3)."""
+    frontal_area_m2: float = 1.2
+    """A, frontal area for aerodynamic drag (Table 2, Eq. 3-4)."""
+    air_density_kgpm3: float = 1.206
+    """rho_A, air density (Table 2, Eq. 3-4)."""
+    brake_gain_n_per_kpa: float = 1.635
+    """K_b, brake force per unit brake pressure (Table 2, Eq. 4).
+
+    The paper gives K_b = 1.635 without a unit for the pressure P. We take P in kPa, so K_b is in
+    N/kPa: a full 1 g stop of the 250 kg car needs about 1500 kPa = 15 bar, a plausible hydraulic
+    brake pressure (bar or MPa would give absurd pressures of 1500 bar or 1.5 GPa)."""
+    rolling_resistance_coeff: float = 0.018
+    """f, rolling resistance coefficient (Table 2, Eq. 3-4, 29)."""
+    drag_coeff: float = 0.30
+    """C_D, aerodynamic drag coefficient (Table 2, Eq. 3-4, 29)."""
+    rotational_mass_factor: float = 1.0
+    """delta, rotating-mass conversion factor, >= 1 (Eq. 3-4; the paper uses delta = 1)."""
+    gravity_mps2: float = 9.81
+    """g, gravitational acceleration (Eq. 3-4, 29)."""
+    road_grade_rad: float = 0.0
+    """theta, road grade angle, positive uphill (Eq. 3-4, 29; flat road in all paper cases)."""
+
+    def __post_init__(self) -> None:
+        _check_finite(self)
+        _require(self.mass_kg > 0.0, self, "mass_kg", "> 0")
+        _require(
+            0.0 < self.drivetrain_efficiency <= 1.0, self, "drivetrain_efficiency", "in (0, 1]"
+        )
+        _require(self.final_drive_ratio > 0.0, self, "final_drive_ratio", "> 0")
+        _require(self.wheel_radius_m > 0.0, self, "wheel_radius_m", "> 0")
+        _require(self.frontal_area_m2 >= 0.0, self, "frontal_area_m2", ">= 0")
+        _require(self.air_density_kgpm3 >= 0.0, self, "air_density_kgpm3", ">= 0")
+        _require(self.brake_gain_n_per_kpa > 0.0, self, "brake_gain_n_per_kpa", "> 0")
+        _require(self.rolling_resistance_coeff >= 0.0, self, "rolling_resistance_coeff", ">= 0")
+        _require(self.drag_coeff >= 0.0, self, "drag_coeff", ">= 0")
+        _require(self.rotational_mass_factor >= 1.0, self, "rotational_mass_factor", ">= 1")
+        _require(self.gravity_mps2 > 0.0, self, "gravity_mps2", "> 0")
+        _require(abs(self.road_grade_rad) < math.pi / 4, self, "road_grade_rad", "in (-pi/4, pi/4)")
+
+
+@dataclass(frozen=True)
+class ActuatorParams:
+    """Motor and brake actuators between the lower controller and Eq. (3)-(4) (open in the paper).
+
+    The paper's Simulink/CarSim model shows no actuator saturation, and its simulations reach about
+    +4.9 m/s^2 near 35 m/s (Fig. 8) and -5.5 m/s^2 (Fig. 7). The limits are therefore chosen
+    finite but with margin above those demands. The lags are chosen so that the closed lower loop
+    (``LowerController`` + ``ElectricVehiclePlant`` at 20 Hz) from a_des to the host acceleration
+    fits K_L / (T_L s + 1) with K_L = 0.98, T_L = 0.53 s, the model the MPC assumes (Eq. 9-10); see
+    ``tests/vehicle/test_lower_controller.py`` for the identification.
+    """
+
+    motor_torque_max_nm: float = 120.0
+    """Peak motor torque, T_e <= T_max (no regenerative braking: T_e >= 0).
+
+    +4.9 m/s^2 at 35 m/s needs about 92 N*m (Eq. 3, Table 2), +6 m/s^2 at low speed about 90 N*m;
+    120 N*m leaves roughly 30 % margin for the PID's transient overshoot."""
+    motor_power_max_w: float = 80_000.0
+    """Peak motor power, T_e * omega_motor <= P_max with omega_motor = v i0 / r.
+
+    +4.9 m/s^2 at 35 m/s needs about 58 kW at the motor shaft (1.54 kN at the wheel / eta);
+    80 kW keeps the power limit from binding up to about 48 m/s at that acceleration. A 60 kW
+    limit would bind within a few percent of the paper's Fig. 8 peak."""
+    motor_time_constant_s: float = 0.80
+    """First-order lag of the motor torque, tau_m (after the dead time).
+
+    Chosen with the brake lag and the dead time so that the closed lower loop fits
+    K_L / (T_L s + 1), T_L = 0.53 s: with tau_m = 0.8 s the drive steps fit T = 0.53 s. The fitted
+    T is shorter than tau_m + dead time because the drive PID (5 N*m per m/s^2 against the
+    inverse model's 15 N*m per m/s^2) speeds the rise up; its integrator also makes the step
+    overshoot by about 20 % before settling at 1 (fitted K about 1.13). An electric motor alone
+    responds in tens of ms; tau_m stands for the whole torque path that the paper's K_L, T_L
+    identification lumps together. It also sets how fast drive torque is released on a switch to
+    the brake."""
+    brake_pressure_max_kpa: float = 1500.0
+    """Maximum brake pressure: K_b P_max = 2.45 kN, about 1 g on the 250 kg car (-5.5 m/s^2 needs
+    about 840 kPa)."""
+    brake_time_constant_s: float = 0.30
+    """First-order lag of the brake pressure, tau_b (hydraulic build-up; after the dead time).
+
+    Shorter than tau_m because the PID in kPa is weak against the brake's feed-forward gain
+    (5 kPa vs. m / K_b = 153 kPa per m/s^2): the brake loop is nearly open, so its response time
+    is the actuators' own (brake build-up plus release of the drive torque). With tau_b = 0.3 s,
+    brake steps of -1 and -2 m/s^2 from a 15 m/s cruise fit T = 0.55 and 0.47 s."""
+    dead_time_s: float = 0.10
+    """Pure transport delay of both commands (CAN bus, computation), a FIFO in the plant.
+
+    Rounded to the nearest multiple of the plant substep."""
+
+    def __post_init__(self) -> None:
+        _check_finite(self)
+        _require(self.motor_torque_max_nm > 0.0, self, "motor_torque_max_nm", "> 0")
+        _require(self.motor_power_max_w > 0.0, self, "motor_power_max_w", "> 0")
+        _require(self.motor_time_constant_s >= 0.0, self, "motor_time_constant_s", ">= 0")
+        _require(self.brake_pressure_max_kpa > 0.0, self, "brake_pressure_max_kpa", "> 0")
+        _require(self.brake_time_constant_s >= 0.0, self, "brake_time_constant_s", ">= 0")
+        _require(self.dead_time_s >= 0.0, self, "dead_time_s", ">= 0")
+
+
+@dataclass(frozen=True)
+class LowerControllerParams:
+    """Drive/brake switch and PID of the lower controller (paper Sec. 4, Eq. 27-29, SPEC 7).
+
+    The PID acts on e = a_des - a_h, and its output is in the active actuator's own unit (N*m when
+    driving, kPa when braking), see ``LowerController``.
+    """
+
+    kp: float = 5.0
+    """K_p, proportional gain: N*m (drive) or kPa (brake) per m/s^2 of error (paper Sec. 4)."""
+    ki: float = 15.0
+    """K_i, integral gain: N*m (drive) or kPa (brake) per (m/s^2 * s) (paper Sec. 4)."""
+    kd: float = 0.0
+    """K_d, derivative gain: N*m or kPa per m/s^3 (paper Sec. 4: 0)."""
+    switch_band_mps2: float = 0.1
+    """Delta a, half-width of the drive/brake hysteresis band around a_r (Eq. 29, SPEC 7)."""
+    anti_windup: AntiWindup = "conditional"
+    """Anti-windup (open in the paper). "conditional": the integrator is frozen while the command
+    is clipped at an actuator limit and the error would drive it further into the limit
+    (conditional integration, no extra tuning constant). "none": plain integration, for tests."""
+    reset_integrator_on_switch: bool = True
+    """Zero the integrator on a drive/brake switch (open in the paper). The two actuators have
+    different units and the feed-forward carries the new actuator, so there is nothing meaningful
+    to hand over; a stale N*m integral must not become kPa."""
+
+    def __post_init__(self) -> None:
+        _check_finite(self)
+        _require(self.kp >= 0.0, self, "kp", ">= 0")
+        _require(self.ki >= 0.0, self, "ki", ">= 0")
+        _require(self.kd >= 0.0, self, "kd", ">= 0")
+        _require(self.switch_band_mps2 >= 0.0, self, "switch_band_mps2", ">= 0")
+        _require(
+            self.anti_windup in ("conditional", "none"),
+            self,
+            "anti_windup",
+            "'conditional' or 'none'",
+        )
