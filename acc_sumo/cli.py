@@ -8,7 +8,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from acc_sumo.controller import FOLLOW_LAWS
+from acc_sumo.controller import FOLLOW_LAWS, SOLVERS
 from acc_sumo.scenario import ScenarioError, load_scenario
 from acc_sumo.simulation import SENSORS, SimulationSettings, run_scenario
 
@@ -37,9 +37,13 @@ def _command_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     out_default = Path("results") / f"{Path(args.scenario).stem}_{args.controller}"
     out = _prepare_out_dir(Path(args.out) if args.out else out_default)
+    if args.weights is not None and args.controller != "constant":
+        raise UserInputError("--weights sets the constant MPC's weights: use --controller constant")
     settings = SimulationSettings(
         controller=args.controller,
         sensors=args.sensors,
+        solver=args.solver,
+        constant_weights=args.weights,
         limit_to_set_speed=args.limit_to_set_speed,
     )
     progress = None
@@ -97,6 +101,38 @@ def _print_summary(metrics: dict, out: Path) -> None:
     print(f"wrote {out / 'trace.parquet'} and {out / 'metrics.json'}")
 
 
+def _weights(text: str) -> tuple[float, float, float]:
+    """Parse ``--weights Q_D,Q_V,Q_A``."""
+    try:
+        values = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 3 or min(values) < 0:
+        raise argparse.ArgumentTypeError(
+            f"expected three non-negative numbers Q_d,Q_v,Q_a (e.g. 10,10,25), got {text!r}"
+        )
+    return values  # type: ignore[return-value]
+
+
+def _command_bench(args: argparse.Namespace) -> int:
+    from acc_sumo.bench import main as bench_main
+
+    bench_main(n_states=args.states, seed=args.seed)
+    return 0
+
+
+def _command_fuzzy_figures(args: argparse.Namespace) -> int:
+    from acc_sumo.figures.fuzzy import plot_membership_functions, plot_output_surfaces
+
+    out = _prepare_out_dir(Path(args.out))
+    for path in (
+        plot_membership_functions(out / "fuzzy_membership.png"),
+        plot_output_surfaces(out / "fuzzy_surfaces.png"),
+    ):
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``acc-sumo`` argument parser (one sub-command per job)."""
     parser = argparse.ArgumentParser(
@@ -116,7 +152,21 @@ def build_parser() -> argparse.ArgumentParser:
         "--controller",
         choices=sorted(FOLLOW_LAWS),
         default="lqr",
-        help="follow-mode (FC) upper controller (default: %(default)s)",
+        help="follow-mode (FC) upper controller: 'lqr' (Eq. 12), 'constant' (constant-weight "
+        "MPC) or 'dynamic' (fuzzy-weight MPC) (default: %(default)s)",
+    )
+    run.add_argument(
+        "--solver",
+        choices=SOLVERS,
+        default=None,
+        help="QP back-end of the MPC controllers (default: the measured best)",
+    )
+    run.add_argument(
+        "--weights",
+        type=_weights,
+        metavar="Q_D,Q_V,Q_A",
+        help="constant MPC weights instead of the preset's (e.g. 10,10,25 as in the paper's "
+        "Fig. 12)",
     )
     run.add_argument(
         "--sensors",
@@ -135,6 +185,30 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     run.set_defaults(handler=_command_run)
+
+    bench = commands.add_parser(
+        "bench",
+        help="time one MPC step per QP back-end (medians, p99, ratios, accuracy)",
+        description="Time one MPC step (weights + QP update + solve) per QP back-end on random "
+        "states and compare each first move with an exact solution.",
+    )
+    bench.add_argument("--states", type=int, default=2000, help="random states (default: 2000)")
+    bench.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    bench.set_defaults(handler=_command_bench)
+
+    figures = commands.add_parser(
+        "fuzzy-figures",
+        help="plot the fuzzy scheduler's membership functions and output surfaces",
+        description="Write the membership functions (paper Fig. 3) and the three output "
+        "surfaces over (dd, dv) (paper Fig. 4) as PNG files.",
+    )
+    figures.add_argument(
+        "--out",
+        metavar="DIR",
+        default="results/figures",
+        help="output folder (default: %(default)s)",
+    )
+    figures.set_defaults(handler=_command_fuzzy_figures)
     return parser
 
 

@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pandas as pd
 
+from acc_sumo.controller.mpc import MpcParams
+
 
 def _finite_or_none(value: float) -> float | None:
     """JSON has no infinity or NaN: such values become ``null``."""
@@ -21,6 +23,72 @@ def time_to_collision_s(trace: pd.DataFrame) -> np.ndarray:
     valid = np.isfinite(gap) & (closing > 0)
     ttc[valid] = np.maximum(gap[valid], 0.0) / closing[valid]
     return ttc
+
+
+_MPC = MpcParams()
+MPC_BOUNDS = {
+    "dd": _MPC.dd_bounds_m,
+    "dv": _MPC.dv_bounds_mps,
+    "du": _MPC.du_bounds_mps2,
+    "u": _MPC.u_bounds_mps2,
+    "v": _MPC.v_bounds_mps,
+}
+"""The bounds of Eq. (18)-(21), used to report how far any controller's run left them."""
+SOFT_LIMIT_FAMILIES = ("dd", "dv", "du", "u", "v")
+"""The MPC's five soft-constraint families, Eq. (18)-(23), in slack order."""
+SLACK_ACTIVE = 1e-6
+"""A slack above this counts as the soft limit being exceeded in the prediction."""
+
+
+def mpc_metrics(trace: pd.DataFrame) -> dict:
+    """Solve times and soft-limit activity of an MPC run (empty for other controllers).
+
+    ``soft_<family>_active_fraction`` is the share of follow-mode steps whose optimal plan
+    needed that family's slack (the predicted trajectory leaves the bound); ``soft_<family>
+    _max_slack`` the largest slack, in the family's unit (``r = -/+1``).
+    """
+    if "solve_time_us" not in trace.columns:
+        return {}
+    solved = trace[trace["solve_time_us"].notna()]
+    times = solved["solve_time_us"].to_numpy(dtype=float)
+    result: dict = {
+        "mpc_steps": len(solved),
+        "solve_time_median_us": float(np.median(times)) if len(times) else None,
+        "solve_time_p99_us": float(np.percentile(times, 99)) if len(times) else None,
+        "solver_fallbacks": int(solved["solver_fallback"].sum()),
+    }
+    for family in SOFT_LIMIT_FAMILIES:
+        slack = solved[f"slack_{family}"].to_numpy(dtype=float)
+        active = slack > SLACK_ACTIVE
+        result[f"soft_{family}_active_fraction"] = float(active.mean()) if len(slack) else None
+        result[f"soft_{family}_max_slack"] = float(slack.max()) if len(slack) else None
+    return result
+
+
+def limit_exceedance(trace: pd.DataFrame, bounds: dict[str, tuple[float, float]]) -> dict:
+    """How often and by how much the applied follow-mode trajectory left each MPC bound.
+
+    Computed for every controller from the trace: ``dd_m``, ``dv_mps``, the applied move
+    ``du`` (change of ``a_des_mps2`` per step), ``u = a_des_mps2`` and ``v_ego_mps``.
+    """
+    follow = trace[trace["mode"] == "follow"]
+    a_des = trace["a_des_mps2"].to_numpy(dtype=float)
+    du = np.diff(a_des, prepend=a_des[0])[(trace["mode"] == "follow").to_numpy()]
+    signals = {
+        "dd": follow["dd_m"].to_numpy(dtype=float),
+        "dv": follow["dv_mps"].to_numpy(dtype=float),
+        "du": du,
+        "u": follow["a_des_mps2"].to_numpy(dtype=float),
+        "v": follow["v_ego_mps"].to_numpy(dtype=float),
+    }
+    result = {}
+    for family, values in signals.items():
+        low, high = bounds[family]
+        excess = np.maximum(np.maximum(low - values, values - high), 0.0)
+        outside = excess > 1e-9
+        result[f"exceed_{family}_fraction"] = float(outside.mean()) if len(values) else None
+        result[f"exceed_{family}_max"] = float(excess.max()) if len(values) else None
+    return result
 
 
 def run_metrics(trace: pd.DataFrame, step_s: float) -> dict:
@@ -48,4 +116,6 @@ def run_metrics(trace: pd.DataFrame, step_s: float) -> dict:
         "steps": len(trace),
         "sim_time_s": float(trace["t_s"].iloc[-1]),
         "step_s": step_s,
+        **mpc_metrics(trace),
+        **limit_exceedance(trace, MPC_BOUNDS),
     }

@@ -15,7 +15,14 @@ from pathlib import Path
 
 import pandas as pd
 
-from acc_sumo.controller import PRESETS, AccController, Observation, make_controller
+from acc_sumo.controller import (
+    PRESETS,
+    AccController,
+    FollowLawOptions,
+    Observation,
+    make_controller,
+)
+from acc_sumo.controller.presets import Weights
 from acc_sumo.metrics import run_metrics
 from acc_sumo.scenario import Scenario
 from acc_sumo.sensors.ideal import IdealSensor, InPathParams, in_path_vehicle
@@ -38,6 +45,10 @@ class SimulationSettings:
     """Follow law (``acc-sumo run --controller``)."""
     sensors: str = "ideal"
     """Perception option (``acc-sumo run --sensors``)."""
+    solver: str | None = None
+    """QP back-end of the MPC controllers (``None``: the default back-end)."""
+    constant_weights: Weights | None = None
+    """``(Q_d, Q_v, Q_a)`` of the constant MPC instead of the preset's (``--weights``)."""
     plant_substep_s: float = 0.005
     """Plant integration step; the control period must be a multiple of it."""
     limit_to_set_speed: bool = False
@@ -70,7 +81,12 @@ def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> A
     """The upper controller for a scenario's preset and the chosen follow law."""
     preset = PRESETS[scenario.preset]
     acc = replace(preset.acc, limit_to_set_speed=settings.limit_to_set_speed)
-    return make_controller(settings.controller, preset, scenario.step_s, acc)
+    options = FollowLawOptions(
+        step_s=scenario.step_s,
+        solver=settings.solver,
+        constant_weights=settings.constant_weights,
+    )
+    return make_controller(settings.controller, preset, options, acc)
 
 
 def run_scenario(
@@ -126,6 +142,7 @@ def run_scenario(
     metrics = run_metrics(trace, step_s)
     metrics.update(
         {
+            "solver_failures": getattr(upper.follow_law, "failures", 0),
             "ended_by": ended_by,
             "controller": settings.controller,
             "sensors": settings.sensors,

@@ -154,3 +154,9 @@ def test_exit_code_and_no_traceback_from_a_real_process(tmp_path):
     assert "Traceback" not in completed.stderr
     assert completed.stderr.count("\n") == 1
     assert Path(tmp_path / "results").exists() is False
+
+
+def test_fuzzy_figures_command_writes_both_pngs(tmp_path, capsys):
+    assert main(["fuzzy-figures", "--out", str(tmp_path)]) == 0
+    for name in ("fuzzy_membership.png", "fuzzy_surfaces.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

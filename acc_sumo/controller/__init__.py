@@ -3,34 +3,83 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 from acc_sumo.controller.acc import AccController, AccParams
 from acc_sumo.controller.base import FollowLaw, FollowState, Observation, Target, UpperController
+from acc_sumo.controller.fuzzy import FuzzyWeightScheduler
 from acc_sumo.controller.lqr import LqrFollowLaw
-from acc_sumo.controller.presets import PRESETS, ControllerPreset
+from acc_sumo.controller.mpc import MpcFollowLaw
+from acc_sumo.controller.presets import PRESETS, ControllerPreset, Weights
+from acc_sumo.controller.qp import BACKENDS
 
-FOLLOW_LAWS: dict[str, Callable[[ControllerPreset, float], FollowLaw]] = {
-    "lqr": lambda preset, step_s: LqrFollowLaw(preset.lqr),
+
+@dataclass(frozen=True)
+class FollowLawOptions:
+    """Choices a user can make on top of a preset (``acc-sumo run`` flags)."""
+
+    step_s: float
+    """Control period (the scenario's ``step_s``); also the MPC's ``T_s``."""
+    solver: str | None = None
+    """QP back-end of the MPCs (``None``: the MPC's default)."""
+    constant_weights: Weights | None = None
+    """Override of the constant MPC's ``(Q_d, Q_v, Q_a)`` (``None``: the preset's)."""
+
+
+def _constant_mpc(preset: ControllerPreset, options: FollowLawOptions) -> FollowLaw:
+    weights = options.constant_weights or preset.constant_weights
+    return _mpc(preset, options, lambda state: weights, "constant")
+
+
+def _dynamic_mpc(preset: ControllerPreset, options: FollowLawOptions) -> FollowLaw:
+    scheduler = FuzzyWeightScheduler(preset.fuzzy)
+    theta_d, theta_v, theta_a = preset.fuzzy_gains
+
+    def fuzzy_weights(state: FollowState) -> Weights:
+        w_d, w_v, w_a = scheduler.weights(state.dd_m, state.dv_mps)
+        return theta_d * w_d, theta_v * w_v, theta_a * w_a  # Eq. (25)
+
+    return _mpc(preset, options, fuzzy_weights, "dynamic")
+
+
+def _mpc(preset, options, weights, name) -> FollowLaw:
+    params = replace(preset.mpc, step_s=options.step_s)
+    if options.solver is None:
+        return MpcFollowLaw(params, weights, name=name)
+    return MpcFollowLaw(params, weights, backend=options.solver, name=name)
+
+
+FOLLOW_LAWS: dict[str, Callable[[ControllerPreset, FollowLawOptions], FollowLaw]] = {
+    "lqr": lambda preset, options: LqrFollowLaw(preset.lqr),
+    "constant": _constant_mpc,
+    "dynamic": _dynamic_mpc,
 }
-"""Follow laws by CLI name; each factory takes the preset and the control period."""
+"""Follow laws by CLI name: LQR (Eq. 12), constant-weight MPC, fuzzy-weight ("dynamic") MPC."""
+SOLVERS = tuple(BACKENDS)
+"""QP back-ends of ``acc-sumo run --solver``."""
 
 
 def make_controller(
-    name: str, preset: ControllerPreset, step_s: float, acc: AccParams | None = None
+    name: str,
+    preset: ControllerPreset,
+    options: FollowLawOptions,
+    acc: AccParams | None = None,
 ) -> AccController:
     """The complete upper controller with follow law ``name`` (a key of FOLLOW_LAWS)."""
     if name not in FOLLOW_LAWS:
         raise KeyError(f"unknown controller {name!r}; choose one of {sorted(FOLLOW_LAWS)}")
-    return AccController(FOLLOW_LAWS[name](preset, step_s), step_s, acc or preset.acc)
+    return AccController(FOLLOW_LAWS[name](preset, options), options.step_s, acc or preset.acc)
 
 
 __all__ = [
     "FOLLOW_LAWS",
     "PRESETS",
+    "SOLVERS",
     "AccController",
     "AccParams",
     "ControllerPreset",
     "FollowLaw",
+    "FollowLawOptions",
     "FollowState",
     "Observation",
     "Target",

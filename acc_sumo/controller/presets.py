@@ -10,7 +10,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from acc_sumo.controller.acc import AccParams
+from acc_sumo.controller.fuzzy import FuzzyParams
 from acc_sumo.controller.lqr import LqrParams
+from acc_sumo.controller.mpc import MpcParams
+
+Weights = tuple[float, float, float]
+"""``(Q_d, Q_v, Q_a)`` of the MPC cost, Eq. (17)."""
 
 
 @dataclass(frozen=True)
@@ -19,13 +24,35 @@ class ControllerPreset:
 
     name: str
     """``simulation`` (paper Sec. 5) or ``experiment`` (paper Sec. 6)."""
+    constant_weights: Weights
+    """``(Q_d, Q_v, Q_a)`` of the constant-weight MPC: 5/5/5 in simulation (Sec. 5.1),
+    10/10/10 in the experiment (Table 3; Fig. 12 also shows 10/10/25)."""
+    fuzzy_gains: Weights
+    """``(theta_d, theta_v, theta_a)`` of Eq. (25): 5/5/5 in simulation, 10/10/20 in the
+    experiment."""
     acc: AccParams = field(default_factory=AccParams)
     """Spacing, cruise law and mode switch (identical in both presets)."""
     lqr: LqrParams = field(default_factory=LqrParams)
     """LQR weights, Eq. (11) (identical in both presets: the paper gives one LQR)."""
+    mpc: MpcParams = field(default_factory=MpcParams)
+    """MPC horizon, constraints and slack weights, Eq. (13)-(24) (identical in both)."""
+    fuzzy: FuzzyParams = field(default_factory=FuzzyParams)
+    """Membership functions and rules, Table 1 (identical in both)."""
+
+    def __post_init__(self) -> None:
+        for label, values in (
+            ("constant_weights", self.constant_weights),
+            ("fuzzy_gains", self.fuzzy_gains),
+        ):
+            if len(values) != 3 or min(values) < 0:
+                raise ValueError(f"{label} must be three non-negative numbers, got {values}")
 
 
 PRESETS: dict[str, ControllerPreset] = {
-    "simulation": ControllerPreset(name="simulation"),
-    "experiment": ControllerPreset(name="experiment"),
+    "simulation": ControllerPreset(
+        name="simulation", constant_weights=(5.0, 5.0, 5.0), fuzzy_gains=(5.0, 5.0, 5.0)
+    ),
+    "experiment": ControllerPreset(
+        name="experiment", constant_weights=(10.0, 10.0, 10.0), fuzzy_gains=(10.0, 10.0, 20.0)
+    ),
 }

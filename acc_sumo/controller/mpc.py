@@ -1,0 +1,389 @@
+"""Model predictive following law, Eq. (13)-(24) (SPEC section 5).
+
+The prediction model of Eq. (10) is discretised by forward Euler, put in increment form (15) and
+condensed over the horizon (16). The cost (17) weights the predicted states with
+``Q = diag(Q_d, Q_v, Q_a, Q_a)`` and the moves with ``R_jerk``; the constraints (18)-(21) are
+softened family by family (22)-(23), one slack per family; the QP (24) has the decision
+``x = [dU (N_c); eps (5)]``.
+
+Everything that does not depend on the state or on the weights is built once in
+:class:`MpcProblem`; since the weights enter the Hessian linearly, the per-step assembly of ``P``
+and ``q`` is a few small matrix products (no Python loop per step).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from acc_sumo.controller.base import FollowState
+from acc_sumo.controller.model import FollowingModelParams, continuous_model
+from acc_sumo.controller.qp import BACKENDS, QpBackend, QpSolution
+
+SLACK_FAMILIES: tuple[str, ...] = ("dd", "dv", "du", "u", "v")
+"""The five softened constraint families of Eq. (18)-(21), in the order of ``eps``."""
+
+
+@dataclass(frozen=True)
+class MpcParams:
+    """Parameters of the MPC, Eq. (13)-(24)."""
+
+    step_s: float = 0.05
+    """``T_s``: discretisation and control period (Eq. 14). Open in the paper; 0.05 s matches the
+    20 Hz radar."""
+    horizon_steps: int = 20
+    """``N_p``: prediction horizon in steps (Eq. 16)."""
+    control_steps: int = 3
+    """``N_c``: control horizon in steps; ``du = 0`` beyond it (Eq. 16)."""
+    jerk_weight: float = 2.0
+    """``R_jerk``: weight of each squared move ``du`` (Eq. 17)."""
+    slack_weight: float = 20.0
+    """``gamma``: weight of each squared slack, the same for all five families (Eq. 23)."""
+    relaxation: tuple[float, float] = (-1.0, 1.0)
+    """``(r_min, r_max)``: relaxation coefficients of the soft bounds,
+    ``lb + r_min eps <= g <= ub + r_max eps`` (Eq. 22). Open in the paper; the natural choice
+    ``-/+1`` relaxes each bound by ``eps`` in the constraint's own unit. Need
+    ``r_min <= 0 <= r_max``."""
+    dd_bounds_m: tuple[float, float] = (0.0, 5.0)
+    """Bounds on the predicted distance error ``dd`` (Eq. 18)."""
+    dv_bounds_mps: tuple[float, float] = (-3.0, 3.0)
+    """Bounds on the predicted relative speed ``dv`` (Eq. 19)."""
+    du_bounds_mps2: tuple[float, float] = (-0.06, 0.06)
+    """Bounds on each move ``du`` per step (Eq. 20)."""
+    u_bounds_mps2: tuple[float, float] = (-5.0, 5.0)
+    """Bounds on the input ``u = a_des`` over the control horizon (Eq. 20, ``a_min``/``a_max``)."""
+    v_bounds_mps: tuple[float, float] = (0.0, 40.0)
+    """Bounds on the predicted host speed ``v_h`` (Eq. 21)."""
+    model: FollowingModelParams = field(default_factory=FollowingModelParams)
+    """The prediction model, Eq. (9)-(10)."""
+
+    def __post_init__(self) -> None:
+        if not self.step_s > 0:
+            raise ValueError(f"T_s must be positive: {self.step_s}")
+        if not 1 <= self.control_steps <= self.horizon_steps:
+            raise ValueError(f"need 1 <= N_c <= N_p: {self.control_steps}, {self.horizon_steps}")
+        if not (self.jerk_weight > 0 and self.slack_weight > 0):
+            raise ValueError("R_jerk and gamma must be positive (strictly convex QP)")
+        r_min, r_max = self.relaxation
+        if not r_min <= 0 <= r_max:
+            raise ValueError(f"relaxation needs r_min <= 0 <= r_max: {self.relaxation}")
+        for name in (
+            "dd_bounds_m",
+            "dv_bounds_mps",
+            "du_bounds_mps2",
+            "u_bounds_mps2",
+            "v_bounds_mps",
+        ):
+            lo, hi = getattr(self, name)
+            if not lo <= hi:
+                raise ValueError(f"{name} must be (low, high) with low <= high: {(lo, hi)}")
+
+
+class QpData(NamedTuple):
+    """One QP of Eq. (24): minimise ``0.5 x'Px + q'x`` subject to ``l <= Ax <= u``."""
+
+    P: np.ndarray
+    """Dense symmetric Hessian (n, n); its sparsity pattern never changes."""
+    q: np.ndarray
+    """Gradient (n,)."""
+    A: np.ndarray
+    """Constraint matrix (m, n), the same array every step."""
+    l: np.ndarray  # noqa: E741 (OSQP's name)
+    """Lower bounds (m,), ``-inf`` where a row is one-sided."""
+    u: np.ndarray
+    """Upper bounds (m,), ``+inf`` where a row is one-sided."""
+
+
+class MpcProblem:
+    """The condensed, softened QP of Eq. (14)-(24), built once for given parameters.
+
+    Attributes hold the model and prediction matrices for inspection and tests:
+    ``a_c, b_c, g_c`` (Eq. 15), ``a_d, b_d, g_d`` (Eq. 16, also called Psi, Theta, Gamma:
+    ``Y = a_d xi + b_d dU + g_d w`` with ``Y = [xi(k+1); ...; xi(k+N_p)]``), and the host-speed
+    prediction ``v(k+i) = v_h(k) + speed_xi xi + speed_du dU + speed_w w`` (forward Euler on the
+    predicted accelerations, ``v(k+i) = v(k+i-1) + T_s a_h(k+i-1)``).
+
+    Rows of ``A``: first one lower-bound row per constraint (``g - r_min eps_f >= lb``), then one
+    upper-bound row per constraint (``g - r_max eps_f <= ub``), then ``eps >= 0``. Constraints,
+    family by family: ``dd(k+i)`` and ``dv(k+i)`` for ``i = 1..N_p``; ``du(k+j)`` and
+    ``u(k+j) = u(k-1) + sum du`` for ``j = 0..N_c-1`` (``u`` is constant beyond ``N_c``);
+    ``v_h(k+i)`` for ``i = 1..N_p``.
+    """
+
+    def __init__(self, params: MpcParams | None = None) -> None:
+        self.params = p = params or MpcParams()
+        n_p, n_c, ts = p.horizon_steps, p.control_steps, p.step_s
+        self.n_du = n_c
+        self.n_eps = len(SLACK_FAMILIES)
+        self.n_x = n_c + self.n_eps
+
+        # Eq. (14): forward Euler.
+        a_a, b_a, g_a = continuous_model(p.model)
+        a_b = np.eye(3) + a_a * ts
+        b_b = (b_a * ts).ravel()
+        g_b = (g_a * ts).ravel()
+        # Eq. (15): increment form, xi = [dd, dv, a_h, u(k-1)], input du(k).
+        self.a_c = np.zeros((4, 4))
+        self.a_c[:3, :3] = a_b
+        self.a_c[:3, 3] = b_b
+        self.a_c[3, 3] = 1.0
+        self.b_c = np.append(b_b, 1.0)
+        self.g_c = np.append(g_b, 0.0)
+
+        # Eq. (16): Y_i = A_c^i xi + sum_{j<min(i,N_c)} A_c^(i-1-j) B_c du_j
+        #                          + sum_{j<i} A_c^j G_c w.
+        powers = [np.eye(4)]
+        for _ in range(n_p):
+            powers.append(self.a_c @ powers[-1])
+        self.a_d = np.vstack(powers[1:])
+        self.b_d = np.zeros((4 * n_p, n_c))
+        self.g_d = np.zeros(4 * n_p)
+        for i in range(1, n_p + 1):
+            rows = slice(4 * (i - 1), 4 * i)
+            for j in range(min(i, n_c)):
+                self.b_d[rows, j] = powers[i - 1 - j] @ self.b_c
+            self.g_d[rows] = sum(powers[j] @ self.g_c for j in range(i))
+
+        # Host speed: v(k+i) = v_h + T_s (a_h(k) + sum_{j=1}^{i-1} a_h(k+j)).
+        a_rows_xi = self.a_d[2::4]  # a_h(k+j), j = 1..N_p, as rows over xi
+        a_rows_du = self.b_d[2::4]
+        a_rows_w = self.g_d[2::4]
+        e_a = np.array([0.0, 0.0, 1.0, 0.0])
+        before = np.tri(n_p, n_p, -1)  # strictly lower: sums j = 1..i-1
+        self.speed_xi = ts * (e_a[None, :] + before @ a_rows_xi)
+        self.speed_du = ts * (before @ a_rows_du)
+        self.speed_w = ts * (before @ a_rows_w)
+
+        self._build_cost()
+        self._build_constraints()
+
+    # -- Eq. (17): cost, linear in the weights -------------------------------------------------
+    def _build_cost(self) -> None:
+        p = self.params
+        n_p, n_c = p.horizon_steps, p.control_steps
+        # State selectors of Q = diag(Q_d, Q_v, Q_a, Q_a): which entries of xi each weight scales.
+        selectors = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 1]], dtype=float)
+        free = np.hstack([self.a_d, self.g_d[:, None]])  # free response over z = [xi, w]
+        self._p_const = np.zeros((self.n_x, self.n_x))
+        self._p_const[:n_c, :n_c] = 2.0 * p.jerk_weight * np.eye(n_c)
+        self._p_const[n_c:, n_c:] = 2.0 * p.slack_weight * np.eye(self.n_eps)
+        p_pieces = np.zeros((3, self.n_x, self.n_x))
+        q_pieces = np.zeros((3, self.n_x, 5))
+        for k, sel in enumerate(selectors):
+            e_k = np.tile(sel, n_p)  # diagonal of the stacked selector
+            p_pieces[k, :n_c, :n_c] = 2.0 * self.b_d.T @ (e_k[:, None] * self.b_d)
+            q_pieces[k, :n_c, :] = 2.0 * self.b_d.T @ (e_k[:, None] * free)
+        self._p_pieces = p_pieces.reshape(3, -1)  # P = P0 + weights @ pieces
+        self._q_pieces = q_pieces.reshape(3 * self.n_x, 5)  # q = weights @ (pieces z)
+
+    # -- Eq. (18)-(23): softened constraints ----------------------------------------------------
+    def _build_constraints(self) -> None:
+        p = self.params
+        n_p, n_c = p.horizon_steps, p.control_steps
+        # Each family: g = G dU + C z + c, z = [xi (4), w, v_h].
+        zeros = np.zeros((n_p, 1))
+        e_u = np.zeros((n_c, 6))
+        e_u[:, 3] = 1.0
+        families = [
+            (
+                self.b_d[0::4],
+                np.hstack([self.a_d[0::4], self.g_d[0::4, None], zeros]),
+                p.dd_bounds_m,
+            ),
+            (
+                self.b_d[1::4],
+                np.hstack([self.a_d[1::4], self.g_d[1::4, None], zeros]),
+                p.dv_bounds_mps,
+            ),
+            (np.eye(n_c), np.zeros((n_c, 6)), p.du_bounds_mps2),
+            (np.tri(n_c), e_u, p.u_bounds_mps2),
+            (
+                self.speed_du,
+                np.hstack([self.speed_xi, self.speed_w[:, None], zeros + 1.0]),
+                p.v_bounds_mps,
+            ),
+        ]
+        g = np.vstack([f[0] for f in families])
+        c = np.vstack([f[1] for f in families])
+        family = np.concatenate([np.full(len(f[0]), i) for i, f in enumerate(families)])
+        lb = np.concatenate([np.full(len(f[0]), f[2][0]) for f in families])
+        ub = np.concatenate([np.full(len(f[0]), f[2][1]) for f in families])
+        one_hot = np.eye(self.n_eps)[family]
+        r_min, r_max = p.relaxation
+        m = len(g)
+        self.constraint_family = np.concatenate([family, family, np.arange(self.n_eps)])
+        """Slack family (index into SLACK_FAMILIES) of each row of ``A``."""
+        self.A = np.vstack(
+            [
+                np.hstack([g, -r_min * one_hot]),
+                np.hstack([g, -r_max * one_hot]),
+                np.hstack([np.zeros((self.n_eps, n_c)), np.eye(self.n_eps)]),
+            ]
+        )
+        self.A.setflags(write=False)
+        inf_m, inf_e = np.full(m, np.inf), np.full(self.n_eps, np.inf)
+        self._l_const = np.concatenate([lb, -inf_m, np.zeros(self.n_eps)])
+        self._u_const = np.concatenate([inf_m, ub, inf_e])
+        zero_c = np.zeros((self.n_eps, 6))
+        self._l_map = np.vstack([c, np.zeros_like(c), zero_c])
+        self._u_map = np.vstack([np.zeros_like(c), c, zero_c])
+
+    # -- per step ------------------------------------------------------------------------------
+    def hessian(self, weights: tuple[float, float, float]) -> np.ndarray:
+        """``P`` of Eq. (24) for ``(Q_d, Q_v, Q_a)``: ``P0 + sum_k Q_k P_k``."""
+        w = np.asarray(weights, dtype=float)
+        return self._p_const + (w @ self._p_pieces).reshape(self.n_x, self.n_x)
+
+    def qp(
+        self, xi: np.ndarray, v_h: float, a_f: float, weights: tuple[float, float, float]
+    ) -> QpData:
+        """The QP for state ``xi = [dd, dv, a_h, u(k-1)]``, host speed, lead acceleration."""
+        w = np.asarray(weights, dtype=float)
+        z = np.array([xi[0], xi[1], xi[2], xi[3], a_f])
+        q = w @ (self._q_pieces @ z).reshape(3, self.n_x)
+        z6 = np.append(z, v_h)
+        return QpData(
+            P=self.hessian(w),
+            q=q,
+            A=self.A,
+            l=self._l_const - self._l_map @ z6,
+            u=self._u_const - self._u_map @ z6,
+        )
+
+    def predict(
+        self, xi: np.ndarray, du: np.ndarray, a_f: float, v_h: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Predicted ``xi(k+1..k+N_p)`` (shape (N_p, 4)) and ``v_h(k+1..k+N_p)`` (N_p,)."""
+        y = self.a_d @ xi + self.b_d @ du + self.g_d * a_f
+        v = v_h + self.speed_xi @ xi + self.speed_du @ du + self.speed_w * a_f
+        return y.reshape(-1, 4), v
+
+
+@dataclass(frozen=True)
+class MpcStepResult:
+    """What one MPC step decided."""
+
+    du0: float
+    """First move ``du(k)`` [m/s^2], applied as ``u(k) = u(k-1) + du(k)``."""
+    slacks: dict[str, float]
+    """Optimal slack per family (``dd, dv, du, u, v``), in the constraint's unit; NaN on hold."""
+    status: str
+    """Solver status; ``a:..->b:..`` when back-end ``b`` replaced a failed ``a``; ``hold(..)``
+    when both failed."""
+    solve_time_s: float
+    """Wall time of QP update + solve (both back-ends on a fallback)."""
+    fallback: bool
+    """``True`` when the primary back-end failed this step."""
+
+
+_NAN_SLACKS = dict.fromkeys(SLACK_FAMILIES, math.nan)
+
+
+class MpcFollowLaw:
+    """FC-mode MPC honouring :class:`~acc_sumo.controller.base.FollowLaw`.
+
+    Each step: ``(Q_d, Q_v, Q_a) = weights(state)`` (constant for the constant-weight MPC, the
+    fuzzy scheduler for the dynamic MPC), assemble the QP, update the warm-started back-end, solve,
+    apply the first move ``u(k) = u(k-1) + du(k)``.
+
+    Fallback (a solver failure never stops the run): if the primary back-end raises or returns a
+    non-optimal status, the other back-end (set up on demand from the current data) solves the same
+    QP; if that also fails, the law holds ``u(k) = u(k-1)`` (``du = 0``). Each step with a failed
+    primary increments ``failures`` (``holds`` counts the steps held); the log flags it with
+    ``solver_fallback = 1``. A back-end that raised is set up afresh on the next step.
+
+    Default back-end: DAQP. Both agree with an exact (Clarabel) solution to Clarabel's own accuracy
+    (~4e-6 on the first move; OSQP and DAQP agree with each other to ~2e-11), but DAQP, an
+    active-set method, is exact by construction and about 25x faster per step on random states
+    (median ~32 us vs ~0.8 ms, p99 ~76 us vs ~16 ms; ``python -m acc_sumo.bench``). OSQP, the
+    solver the paper names, is the fallback.
+    """
+
+    def __init__(
+        self,
+        params: MpcParams,
+        weights: Callable[[FollowState], tuple[float, float, float]],
+        backend: str = "daqp",
+        name: str = "mpc",
+    ) -> None:
+        if backend not in BACKENDS:
+            raise KeyError(f"unknown QP back-end {backend!r}; choose one of {sorted(BACKENDS)}")
+        self.params = params
+        self.weights = weights
+        self.name = name
+        self.problem = MpcProblem(params)
+        self.backend_names = (backend, next(b for b in BACKENDS if b != backend))
+        self.failures = 0
+        self.holds = 0
+        self.reset()
+
+    def reset(self) -> None:
+        """Drop the solver workspaces (warm starts) and the counters."""
+        self._backends: dict[str, QpBackend | None] = dict.fromkeys(self.backend_names)
+        self.failures = 0
+        self.holds = 0
+        self.last: MpcStepResult | None = None
+        self._weights: tuple[float, float, float] = (math.nan, math.nan, math.nan)
+
+    def _solve_with(self, name: str, data: QpData) -> QpSolution:
+        """Update (or set up) back-end ``name`` and solve; exceptions become a failed solution."""
+        try:
+            backend = self._backends[name]
+            if backend is None:
+                backend = BACKENDS[name]()
+                backend.setup(*data)
+                self._backends[name] = backend
+            else:
+                backend.update(P=data.P, q=data.q, l=data.l, u=data.u)
+            return backend.solve()
+        except Exception as error:  # any solver error must not stop the run
+            self._backends[name] = None  # set up afresh next time
+            return QpSolution(np.full(self.problem.n_x, np.nan), f"error:{error!r}", False)
+
+    def solve(self, state: FollowState, a_des_previous_mps2: float) -> MpcStepResult:
+        """One MPC decision for ``state`` and ``u(k-1)`` (without side effects on the output)."""
+        self._weights = tuple(float(x) for x in self.weights(state))  # type: ignore[assignment]
+        xi = np.array([state.dd_m, state.dv_mps, state.a_ego_mps2, a_des_previous_mps2])
+        data = self.problem.qp(xi, state.v_ego_mps, state.a_lead_mps2, self._weights)
+        primary, secondary = self.backend_names
+        start = time.perf_counter()
+        solution = self._solve_with(primary, data)
+        status, fallback = solution.status, not solution.ok
+        if fallback:
+            self.failures += 1
+            solution = self._solve_with(secondary, data)
+            status = f"{primary}:{status}->{secondary}:{solution.status}"
+        elapsed = time.perf_counter() - start
+        n_c = self.problem.n_du
+        if solution.ok:
+            du0 = float(solution.x[0])
+            slacks = dict(zip(SLACK_FAMILIES, map(float, solution.x[n_c:]), strict=True))
+        else:
+            self.holds += 1
+            du0, slacks, status = 0.0, dict(_NAN_SLACKS), f"hold({status})"
+        return MpcStepResult(du0, slacks, status, elapsed, fallback)
+
+    def step(self, state: FollowState, a_des_previous_mps2: float) -> float:
+        """``u(k) = u(k-1) + du(k)``: only the first move of the optimal sequence is applied."""
+        self.last = self.solve(state, a_des_previous_mps2)
+        return a_des_previous_mps2 + self.last.du0
+
+    def log(self) -> dict[str, float | str]:
+        """Weights, solver timing/status/fallback and the five slacks of the last step."""
+        last = self.last
+        q_d, q_v, q_a = self._weights
+        slacks = last.slacks if last is not None else _NAN_SLACKS
+        return {
+            "Q_d": q_d,
+            "Q_v": q_v,
+            "Q_a": q_a,
+            "solve_time_us": last.solve_time_s * 1e6 if last is not None else math.nan,
+            "solver_status": last.status if last is not None else "",
+            "solver_fallback": int(last.fallback) if last is not None else 0,
+            **{f"slack_{family}": slacks[family] for family in SLACK_FAMILIES},
+        }
