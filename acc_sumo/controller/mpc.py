@@ -347,11 +347,11 @@ class MpcFollowLaw:
 
     def solve(self, state: FollowState, a_des_previous_mps2: float) -> MpcStepResult:
         """One MPC decision for ``state`` and ``u(k-1)`` (without side effects on the output)."""
+        start = time.perf_counter()  # the logged time covers weights, QP assembly and solve
         self._weights = tuple(float(x) for x in self.weights(state))  # type: ignore[assignment]
         xi = np.array([state.dd_m, state.dv_mps, state.a_ego_mps2, a_des_previous_mps2])
         data = self.problem.qp(xi, state.v_ego_mps, state.a_lead_mps2, self._weights)
         primary, secondary = self.backend_names
-        start = time.perf_counter()
         solution = self._solve_with(primary, data)
         status, fallback = solution.status, not solution.ok
         if fallback:
