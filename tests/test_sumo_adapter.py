@@ -80,3 +80,18 @@ def test_collision_ends_the_run_and_is_reported():
     assert result.metrics["sim_time_s"] < 5.0
     assert result.metrics["min_gap_m"] <= 0.0
     assert result.trace["target_id"].iloc[-1] == "parked"
+
+
+def test_run_ends_cleanly_at_the_end_of_the_road():
+    scenario = parse_scenario(
+        {
+            "title": "short road",
+            "duration_s": 30.0,
+            "road": {"lanes": 1, "length_m": 300.0},
+            "ego": {"speed_mps": 25.0, "set_speed_mps": 25.0},
+        }
+    )
+    result = run_scenario(scenario, SimulationSettings())
+    assert result.metrics["ended_by"] == "end_of_road"
+    assert not result.metrics["collision"]
+    assert result.trace["x_ego_m"].iloc[-1] == pytest.approx(300.0, abs=5.0 + 25.0 * 0.05)
