@@ -124,6 +124,7 @@ class SumoTraffic:
     def __init__(self, scenario: Scenario, network_cache_dir: Path | None = None) -> None:
         self.scenario = scenario
         self.network_cache_dir = network_cache_dir
+        self._specs = {vehicle.id: vehicle for vehicle in scenario.vehicles}
         self._step_index = 0
         self._t0_sumo_s = 0.0
         self._lane_centre_y: dict[int, float] = {}
@@ -249,12 +250,11 @@ class SumoTraffic:
     # --- reading ----------------------------------------------------------------------------
     def _truth(self, collisions: tuple[str, ...]) -> TrafficTruth:
         x_ego, y_ego = libsumo.vehicle.getPosition(EGO_ID)
-        specs = {v.id: v for v in self.scenario.vehicles}
         vehicles = []
         for vehicle_id in libsumo.vehicle.getIDList():
             if vehicle_id == EGO_ID:
                 continue
-            spec = specs[vehicle_id]
+            spec = self._specs[vehicle_id]
             x, y = libsumo.vehicle.getPosition(vehicle_id)
             vehicles.append(
                 VehicleTruth(

@@ -9,7 +9,7 @@ from acc_sumo.controller.acc import AccController, AccParams
 from acc_sumo.controller.base import FollowLaw, FollowState, Observation, Target, UpperController
 from acc_sumo.controller.fuzzy import FuzzyWeightScheduler
 from acc_sumo.controller.lqr import LqrFollowLaw
-from acc_sumo.controller.mpc import MpcFollowLaw
+from acc_sumo.controller.mpc import DEFAULT_BACKEND, MpcFollowLaw
 from acc_sumo.controller.presets import PRESETS, ControllerPreset, Weights
 from acc_sumo.controller.qp import BACKENDS
 
@@ -44,9 +44,7 @@ def _dynamic_mpc(preset: ControllerPreset, options: FollowLawOptions) -> FollowL
 
 def _mpc(preset, options, weights, name) -> FollowLaw:
     params = replace(preset.mpc, step_s=options.step_s)
-    if options.solver is None:
-        return MpcFollowLaw(params, weights, name=name)
-    return MpcFollowLaw(params, weights, backend=options.solver, name=name)
+    return MpcFollowLaw(params, weights, backend=options.solver or DEFAULT_BACKEND, name=name)
 
 
 FOLLOW_LAWS: dict[str, Callable[[ControllerPreset, FollowLawOptions], FollowLaw]] = {

@@ -27,6 +27,8 @@ from acc_sumo.controller.qp import BACKENDS, QpBackend, QpSolution
 
 SLACK_FAMILIES: tuple[str, ...] = ("dd", "dv", "du", "u", "v")
 """The five softened constraint families of Eq. (18)-(21), in the order of ``eps``."""
+DEFAULT_BACKEND = "daqp"
+"""QP back-end by measurement (``acc-sumo bench``): as exact as OSQP at 1e-7, ~24x faster."""
 
 
 @dataclass(frozen=True)
@@ -308,7 +310,7 @@ class MpcFollowLaw:
         self,
         params: MpcParams,
         weights: Callable[[FollowState], tuple[float, float, float]],
-        backend: str = "daqp",
+        backend: str = DEFAULT_BACKEND,
         name: str = "mpc",
     ) -> None:
         if backend not in BACKENDS:
