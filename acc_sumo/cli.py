@@ -133,6 +133,27 @@ def _command_fuzzy_figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _command_fusion_figure(args: argparse.Namespace) -> int:
+    from acc_sumo.figures.fusion import plot_fusion
+
+    scenario = load_scenario(args.scenario)
+    out = _prepare_out_dir(Path(args.out))
+    result = run_scenario(scenario, SimulationSettings(controller=args.controller))
+    result.trace.to_parquet(out / "trace.parquet", index=False)
+    (out / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
+    figure = plot_fusion(result.trace, out / "fusion.png", scenario.title)
+    keys = [
+        f"{s}_{m}"
+        for s in ("radar_raw", "camera_raw", "radar", "camera", "fused")
+        for m in ("long_rmse_m", "lat_rmse_m", "lost_fraction")
+    ]
+    for key in keys:
+        value = result.metrics.get(key)
+        print(f"  {key:<22} {value:.3f}" if isinstance(value, float) else f"  {key:<22} {value}")
+    print(f"wrote {figure}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``acc-sumo`` argument parser (one sub-command per job)."""
     parser = argparse.ArgumentParser(
@@ -171,8 +192,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--sensors",
         choices=SENSORS,
-        default="ideal",
-        help="perception: 'ideal' gives the controller SUMO's ground truth (default: %(default)s)",
+        default="fusion",
+        help="perception: 'fusion' is radar + camera through the paper's preprocessing and "
+        "decision-level fusion; 'ideal' gives the controller SUMO's ground truth "
+        "(default: %(default)s)",
     )
     run.add_argument(
         "--out", metavar="DIR", help="output folder (default: results/<scenario>_<controller>)"
@@ -209,6 +232,33 @@ def build_parser() -> argparse.ArgumentParser:
         help="output folder (default: %(default)s)",
     )
     figures.set_defaults(handler=_command_fuzzy_figures)
+
+    fusion = commands.add_parser(
+        "fusion-figure",
+        help="run a scenario with the fused sensors and plot radar, camera and fused vs truth",
+        description="Run a scenario with radar + camera fusion and plot the estimates of its "
+        "reference object (the first pedestrian, else the in-path target) against the truth, "
+        "like the paper's Fig. 10-11; prints the RMSE and lost-frame share per source.",
+    )
+    fusion.add_argument(
+        "scenario",
+        nargs="?",
+        default="scenarios/fusion/person_crossing.toml",
+        help="scenario TOML file (default: %(default)s)",
+    )
+    fusion.add_argument(
+        "--controller",
+        choices=sorted(FOLLOW_LAWS),
+        default="lqr",
+        help="follow-mode controller (default: %(default)s)",
+    )
+    fusion.add_argument(
+        "--out",
+        metavar="DIR",
+        default="results/fusion",
+        help="output folder (default: %(default)s)",
+    )
+    fusion.set_defaults(handler=_command_fusion_figure)
     return parser
 
 

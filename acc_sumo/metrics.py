@@ -91,6 +91,42 @@ def limit_exceedance(trace: pd.DataFrame, bounds: dict[str, tuple[float, float]]
     return result
 
 
+SENSING_SOURCES = ("radar_raw", "camera_raw", "radar", "camera", "fused")
+"""Estimates of the reference object logged per step by the fused perception: each sensor's
+raw frame, its preprocessed tracks, and the fusion output."""
+
+
+def sensing_metrics(trace: pd.DataFrame) -> dict:
+    """Sensing error on the reference object (``ref_*`` columns), per sensor and fused.
+
+    ``<s>_long_rmse_m`` / ``<s>_lat_rmse_m``: RMS error of the estimate against the truth over
+    the steps where both exist; ``<s>_lost_fraction``: share of the steps with the reference
+    object inside the preprocessing gates (``ref_in_view``), from the source's first estimate
+    of it on, with no estimate (lost frames, missed detections, tracks dropped). Counting from
+    the first estimate leaves out the 5-cycle validation delay, which is not a lost frame.
+    Empty for ``ideal``.
+    """
+    if "fused_x_m" not in trace.columns:
+        return {}
+    has_reference = trace["ref_x_m"].notna().to_numpy() & trace["ref_in_view"].to_numpy(bool)
+    result: dict = {"sensing_reference_steps": int(has_reference.sum())}
+    for source in SENSING_SOURCES:
+        x = trace[f"{source}_x_m"].to_numpy(dtype=float)
+        y = trace[f"{source}_y_m"].to_numpy(dtype=float)
+        seen = has_reference & np.isfinite(x)
+        dx = x[seen] - trace["ref_x_m"].to_numpy(dtype=float)[seen]
+        dy = y[seen] - trace["ref_y_m"].to_numpy(dtype=float)[seen]
+        result[f"{source}_long_rmse_m"] = float(np.sqrt(np.mean(dx**2))) if seen.any() else None
+        result[f"{source}_lat_rmse_m"] = float(np.sqrt(np.mean(dy**2))) if seen.any() else None
+        acquired = np.cumsum(seen) > 0
+        window = has_reference & acquired
+        lost = window & ~np.isfinite(x)
+        result[f"{source}_lost_fraction"] = (
+            float(lost.sum() / window.sum()) if window.any() else None
+        )
+    return result
+
+
 def run_metrics(trace: pd.DataFrame, step_s: float) -> dict:
     """Safety and comfort numbers of one run (``metrics.json``).
 

@@ -36,10 +36,12 @@ start positions (overlaps at t = 0, the road end) once the whole file has been r
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import os
 import tomllib
+import typing
 from bisect import bisect_right
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -47,10 +49,13 @@ from datetime import date, datetime, time
 from pathlib import Path
 from typing import Any
 
+from acc_sumo.sensors.settings import SensorSettings
+
 __all__ = [
     "PRESETS",
     "EgoSpec",
     "LaneChange",
+    "PedestrianSpec",
     "RoadSpec",
     "Scenario",
     "ScenarioError",
@@ -171,6 +176,28 @@ class VehicleSpec:
 
 
 @dataclass(frozen=True)
+class PedestrianSpec:
+    """A person crossing the road, moved laterally through SUMO (paper Fig. 10-11)."""
+
+    id: str
+    """SUMO person id, unique within the scenario."""
+    gap_m: float
+    """Longitudinal distance from the ego front bumper at t = 0 to the person (m)."""
+    lateral_m: float
+    """Initial lateral offset from the ego's lane centre (m), positive left."""
+    speed_mps: float
+    """Lateral walking speed (m/s): positive walks to the left, negative to the right."""
+    start_s: float = 0.0
+    """Time the person starts to walk (s); before it they stand still."""
+    width_m: float = 0.5
+    """Body width (m)."""
+
+    def lateral_at(self, t_s: float) -> float:
+        """Lateral offset from the ego's lane centre at time ``t_s`` (m)."""
+        return self.lateral_m + self.speed_mps * max(0.0, t_s - self.start_s)
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One validated test scenario: road, ego vehicle and scripted traffic."""
 
@@ -190,6 +217,10 @@ class Scenario:
     """The road."""
     vehicles: tuple[VehicleSpec, ...] = ()
     """SUMO traffic vehicles."""
+    pedestrians: tuple[PedestrianSpec, ...] = ()
+    """People crossing the road."""
+    sensors: SensorSettings = field(default_factory=SensorSettings)
+    """Radar, camera and weather settings (``[sensors]``; the default profile if absent)."""
     source: Path | None = None
     """File the scenario was loaded from, None if built in code."""
 
@@ -240,8 +271,24 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
 # --------------------------------------------------------------------------------------------
 # Validation helpers
 
-_TOP_KEYS = ("title", "duration_s", "step_s", "seed", "preset", "road", "ego", "vehicles")
-_TABLE_HEADERS = {"road": "[road]", "ego": "[ego]", "vehicles": "[[vehicles]]"}
+_TOP_KEYS = (
+    "title",
+    "duration_s",
+    "step_s",
+    "seed",
+    "preset",
+    "road",
+    "ego",
+    "vehicles",
+    "pedestrians",
+    "sensors",
+)
+_TABLE_HEADERS = {
+    "road": "[road]",
+    "ego": "[ego]",
+    "vehicles": "[[vehicles]]",
+    "pedestrians": "[[pedestrians]]",
+}
 
 
 def _fmt(x: float) -> str:
@@ -434,6 +481,8 @@ class _Parser:
             "road": _Field(self.road),
             "ego": _Field(self.ego, required=True),
             "vehicles": _Field(self.vehicles),
+            "pedestrians": _Field(self.pedestrians),
+            "sensors": _Field(lambda value, key: self.settings(SensorSettings, value, key)),
         }
         out = self.fields(data, "", spec, after_key)
         if "step_s" not in out:
@@ -521,6 +570,71 @@ class _Parser:
         vehicle = VehicleSpec(**out)
         self.check_lane_sequence(vehicle, key)
         return vehicle
+
+    def pedestrians(self, value: Any, key: str) -> tuple[PedestrianSpec, ...]:
+        seen: set[str] = set()
+        result = []
+        for i, item in enumerate(self.array(value, key)):
+            item_key = f"{key}[{i}]"
+
+            def person_id(raw: Any, id_key: str) -> str:
+                pid = self.text(raw, id_key)
+                if pid == "ego" or pid in seen:
+                    raise self.error(id_key, f"duplicate or reserved pedestrian id '{pid}'")
+                return pid
+
+            spec = {
+                "id": _Field(person_id, required=True),
+                "gap_m": _Field(self.positive, required=True),
+                "lateral_m": _Field(self.number, required=True),
+                "speed_mps": _Field(self.number, required=True),
+                "start_s": _Field(self.non_negative),
+                "width_m": _Field(self.positive),
+            }
+            person = PedestrianSpec(**self.fields(self.table(item, item_key), item_key, spec))
+            seen.add(person.id)
+            result.append(person)
+        return tuple(result)
+
+    def settings(self, cls: type, value: Any, key: str) -> Any:
+        """Read a table onto the frozen settings dataclass ``cls``, field by field.
+
+        Field types map to readers (float, int, bool, str, a pair of floats, a nested
+        settings dataclass); the dataclass's own ``__post_init__`` checks ranges, and its
+        ValueError is reported under this table's key.
+        """
+        hints = typing.get_type_hints(cls)
+        spec = {f.name: _Field(self.reader_for(hints[f.name])) for f in dataclasses.fields(cls)}
+        out = self.fields(self.table(value, key), key, spec)
+        try:
+            return cls(**out)
+        except ValueError as error:
+            raise self.error(key, str(error)) from None
+
+    def reader_for(self, hint: Any) -> Callable[[Any, str], Any]:
+        if dataclasses.is_dataclass(hint):
+            return lambda value, key: self.settings(hint, value, key)
+        if hint is float:
+            return self.number
+        if hint is int:
+            return self.integer
+        if hint is bool:
+            return self.boolean
+        if hint is str:
+            return self.text
+        if typing.get_origin(hint) is tuple:
+            return self.number_pair
+        raise TypeError(f"no TOML reader for settings fields of type {hint!r}")
+
+    def boolean(self, value: Any, key: str) -> bool:
+        if not isinstance(value, bool):
+            raise self.error(key, f"expected true or false, got {_describe(value)}")
+        return value
+
+    def number_pair(self, value: Any, key: str) -> tuple[float, float]:
+        if not isinstance(value, list) or len(value) != 2:
+            raise self.error(key, f"expected a [low, high] pair of numbers, got {_describe(value)}")
+        return (self.number(value[0], f"{key}[0]"), self.number(value[1], f"{key}[1]"))
 
     def speed_profile(self, value: Any, key: str) -> tuple[tuple[float, float], ...]:
         points = self.array(value, key)

@@ -23,16 +23,17 @@ from acc_sumo.controller import (
     make_controller,
 )
 from acc_sumo.controller.presets import Weights
-from acc_sumo.metrics import run_metrics
+from acc_sumo.metrics import run_metrics, sensing_metrics
 from acc_sumo.scenario import Scenario
 from acc_sumo.sensors.ideal import IdealSensor, InPathParams, in_path_vehicle
+from acc_sumo.sensors.perception import FusedPerception
 from acc_sumo.sumo_adapter import SumoTraffic, TrafficTruth
 from acc_sumo.vehicle.lower_controller import LowerController
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
 from acc_sumo.vehicle.plant import ActuatorCommand, ElectricVehiclePlant, PlantState
 
-SENSORS = ("ideal",)
-"""Sensor options of ``acc-sumo run --sensors``."""
+SENSORS = ("fusion", "ideal")
+"""Sensor options of ``acc-sumo run --sensors``: radar + camera fusion (default) or the truth."""
 END_OF_ROAD_MARGIN_M = 5.0
 """A run ends when the ego's front bumper comes this close to the end of the road."""
 
@@ -43,8 +44,9 @@ class SimulationSettings:
 
     controller: str = "lqr"
     """Follow law (``acc-sumo run --controller``)."""
-    sensors: str = "ideal"
-    """Perception option (``acc-sumo run --sensors``)."""
+    sensors: str = "fusion"
+    """Perception (``acc-sumo run --sensors``): ``fusion`` is radar + camera through the paper's
+    preprocessing and decision-level fusion; ``ideal`` hands the controller SUMO's truth."""
     solver: str | None = None
     """QP back-end of the MPC controllers (``None``: the default back-end)."""
     constant_weights: Weights | None = None
@@ -97,7 +99,11 @@ def run_scenario(
     wall_start = time.perf_counter()
     step_s = scenario.step_s
     in_path = InPathParams(ego_width_m=scenario.ego.width_m)
-    sensor = IdealSensor(in_path)
+    sensor: IdealSensor | FusedPerception = (
+        IdealSensor(in_path)
+        if settings.sensors == "ideal"
+        else FusedPerception(scenario.sensors, scenario.seed, scenario.ego.width_m)
+    )
     upper = make_upper_controller(scenario, settings)
     lower = LowerController(settings.vehicle, settings.lower, settings.actuators)
     plant = ElectricVehiclePlant(settings.vehicle, settings.actuators, settings.plant_substep_s)
@@ -118,11 +124,12 @@ def run_scenario(
                 v_ego_mps=ego.v_mps,
                 a_ego_mps2=ego.a_mps2,
                 set_speed_mps=scenario.ego.set_speed_mps,
-                target=sensor.observe(truth),
+                target=sensor.observe(truth, ego.x_m, ego.v_mps),
             )
             a_des = upper.step(observation)
             command = lower.step(a_des, ego.v_mps, ego.a_mps2, step_s)
             row = _trace_row(truth, ego, a_des, command, upper, in_path, a_previous, step_s)
+            row.update(_sensing_row(truth, row["target_id"], sensor))
             rows.append(row)
             a_previous = ego.a_mps2
             if progress is not None:
@@ -140,6 +147,8 @@ def run_scenario(
 
     trace = pd.DataFrame(rows)
     metrics = run_metrics(trace, step_s)
+    metrics.update(sensing_metrics(trace))
+    metrics.update({f"dropped_{reason}": n for reason, n in sensor.counts().items()})
     metrics.update(
         {
             "solver_failures": getattr(upper.follow_law, "failures", 0),
@@ -152,6 +161,24 @@ def run_scenario(
         }
     )
     return RunResult(trace=trace, metrics=metrics)
+
+
+def _sensing_row(
+    truth: TrafficTruth, target_id: str, sensor: IdealSensor | FusedPerception
+) -> dict:
+    """Truth of the sensing reference object and what the sensors reported for it.
+
+    The reference is the first pedestrian when the scenario has one (the paper's fusion
+    experiment), else the true in-path target.
+    """
+    users = {u.id: u for u in (*truth.vehicles, *truth.pedestrians)}
+    reference = truth.pedestrians[0] if truth.pedestrians else users.get(target_id)
+    return {
+        "ref_id": reference.id if reference is not None else "",
+        "ref_x_m": reference.gap_m if reference is not None else math.nan,
+        "ref_y_m": reference.lateral_m if reference is not None else math.nan,
+        **sensor.log(reference),
+    }
 
 
 def _trace_row(

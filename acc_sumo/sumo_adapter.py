@@ -45,6 +45,9 @@ LANE_CHANGE_LATERAL_ACCEL_MPS2 = 10.0
 """Lateral acceleration of a lane change: high, so the lateral speed is almost constant at
 ``lane_width / duration`` and a lane change lasts close to its ``duration_s``."""
 
+PEDESTRIAN_DEPTH_M = 0.3
+"""Front-to-back depth of a person's body, their ``length_m``."""
+
 _running = False
 
 
@@ -80,6 +83,8 @@ class TrafficTruth:
     """SUMO's ego front-bumper position along the road."""
     vehicles: tuple[VehicleTruth, ...]
     """Every traffic vehicle still on the road."""
+    pedestrians: tuple[VehicleTruth, ...]
+    """Every person (``lane`` -1, ``v_mps`` their longitudinal speed, 0 when crossing)."""
     collisions: tuple[str, ...]
     """Ids of vehicles SUMO reports in a collision with the ego during the last step."""
 
@@ -173,6 +178,14 @@ class SumoTraffic:
             ]
         )
         _running = True
+        for person in self.scenario.pedestrians:
+            libsumo.person.add(
+                person.id, EDGE_ID, self.scenario.ego_start_m + person.gap_m, depart=0.0
+            )
+            libsumo.person.appendWaitingStage(person.id, self.scenario.duration_s + 10.0)
+        for lane in range(self.scenario.road.lanes):
+            self._lane_centre_y[lane] = libsumo.lane.getShape(f"{EDGE_ID}_{lane}")[0][1]
+        self._place_pedestrians(0.0)  # applied by the insertion step
         libsumo.simulationStep()  # inserts everybody at their depart positions
         self._t0_sumo_s = libsumo.simulation.getTime()
         missing = {EGO_ID, *(v.id for v in self.scenario.vehicles)} - set(
@@ -186,9 +199,6 @@ class SumoTraffic:
         for vehicle in self.scenario.vehicles:
             libsumo.vehicle.setLaneChangeMode(vehicle.id, 0)
             self._pending_lane_changes[vehicle.id] = list(vehicle.lane_changes)
-        for lane in range(self.scenario.road.lanes):
-            shape = libsumo.lane.getShape(f"{EDGE_ID}_{lane}")
-            self._lane_centre_y[lane] = shape[0][1]
         self._step_index = 0
         return self._truth(collisions=())
 
@@ -225,6 +235,7 @@ class SumoTraffic:
             EGO_ID, EDGE_ID, lane, x_ego_m, self._lane_centre_y[lane], angle=90.0, keepRoute=1
         )
         libsumo.vehicle.setSpeed(EGO_ID, v_ego_mps)
+        self._place_pedestrians(t_next)
         libsumo.simulationStep()
         self._step_index += 1
         collisions = tuple(
@@ -233,6 +244,15 @@ class SumoTraffic:
             if EGO_ID in (c.collider, c.victim)
         )
         return self._truth(collisions)
+
+    def _place_pedestrians(self, t_s: float) -> None:
+        """Move each person to their scripted lateral position (free placement)."""
+        y_lane = self._lane_centre_y[self.scenario.ego.lane]
+        for person in self.scenario.pedestrians:
+            x = self.scenario.ego_start_m + person.gap_m
+            libsumo.person.moveToXY(
+                person.id, EDGE_ID, x, y_lane + person.lateral_at(t_s), angle=0.0, keepRoute=2
+            )
 
     def _start_due_lane_changes(self, vehicle: VehicleSpec, t_now: float, t_next: float) -> None:
         """Issue the lane changes whose start time falls in ``[t_now, t_next)``."""
@@ -268,9 +288,25 @@ class SumoTraffic:
                     width_m=spec.width_m,
                 )
             )
+        pedestrians = []
+        for person in self.scenario.pedestrians:
+            x, y = libsumo.person.getPosition(person.id)
+            pedestrians.append(
+                VehicleTruth(
+                    id=person.id,
+                    lane=-1,
+                    gap_m=x - x_ego,
+                    lateral_m=y - y_ego,
+                    v_mps=0.0,
+                    a_mps2=0.0,
+                    length_m=PEDESTRIAN_DEPTH_M,
+                    width_m=person.width_m,
+                )
+            )
         return TrafficTruth(
             t_s=round(libsumo.simulation.getTime() - self._t0_sumo_s, 9),
             x_ego_m=x_ego,
             vehicles=tuple(vehicles),
+            pedestrians=tuple(pedestrians),
             collisions=collisions,
         )

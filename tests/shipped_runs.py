@@ -11,13 +11,18 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 SHIPPED = sorted(SCENARIOS.glob("*/*.toml"))
 
-_runs: dict[tuple[str, str], RunResult] = {}
+_runs: dict[tuple[str, str, str], RunResult] = {}
 
 
-def shipped_run(relative: str, controller: str = "lqr") -> RunResult:
-    """Run a shipped scenario once per test session (SUMO runs are the slow part)."""
-    key = (relative, controller)
+def shipped_run(relative: str, controller: str = "lqr", sensors: str = "ideal") -> RunResult:
+    """Run a shipped scenario once per test session (SUMO runs are the slow part).
+
+    ``ideal`` by default: tests of the plant and controllers isolate them from sensing;
+    the perception tests ask for ``fusion``, the default of ``acc-sumo run``.
+    """
+    key = (relative, controller, sensors)
     if key not in _runs:
         scenario = load_scenario(SCENARIOS / relative)
-        _runs[key] = run_scenario(scenario, SimulationSettings(controller=controller))
+        settings = SimulationSettings(controller=controller, sensors=sensors)
+        _runs[key] = run_scenario(scenario, settings)
     return _runs[key]

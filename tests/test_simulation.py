@@ -61,7 +61,7 @@ def test_steady_following_gap_equals_the_spacing_formula():
             "vehicles": [{"id": "lead", "lane": 0, "gap_m": 30.0, "speed_mps": 20.0}],
         }
     )
-    trace = run_scenario(scenario, SimulationSettings()).trace
+    trace = run_scenario(scenario, SimulationSettings(sensors="ideal")).trace
     end = trace[trace["t_s"] > 55.0]
     spacing = SpacingParams()
     expected_gap = spacing.time_gap_s * 20.0 + spacing.min_spacing_m

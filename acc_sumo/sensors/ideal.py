@@ -6,6 +6,7 @@ effects are measured (``--sensors ideal``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from acc_sumo.controller.base import Target
@@ -23,7 +24,7 @@ class InPathParams:
 
 
 def in_path_vehicle(truth: TrafficTruth, params: InPathParams) -> VehicleTruth | None:
-    """Nearest vehicle ahead whose body overlaps the ego's corridor laterally.
+    """Nearest road user (vehicle or person) ahead whose body overlaps the ego's corridor.
 
     Chosen definition of "in path": the front bumper is ahead of the ego's front bumper
     (``gap_m > -length``; a negative gap is an overlap, i.e. a collision), within range, and
@@ -32,7 +33,7 @@ def in_path_vehicle(truth: TrafficTruth, params: InPathParams) -> VehicleTruth |
     becomes the target when its body starts to cross into the ego's corridor.
     """
     best: VehicleTruth | None = None
-    for vehicle in truth.vehicles:
+    for vehicle in (*truth.vehicles, *truth.pedestrians):
         overlap = abs(vehicle.lateral_m) < 0.5 * (params.ego_width_m + vehicle.width_m)
         ahead = vehicle.gap_m + vehicle.length_m > 0.0 and vehicle.gap_m <= params.max_range_m
         if overlap and ahead and (best is None or vehicle.gap_m < best.gap_m):
@@ -47,13 +48,30 @@ class IdealSensor:
 
     def __init__(self, params: InPathParams) -> None:
         self.params = params
+        self.reset()
 
     def reset(self) -> None:
-        """The ideal sensor keeps no state."""
+        """Forget the last observation (kept only for logging)."""
+        self._last: VehicleTruth | None = None
+        self._v_ego_mps = 0.0
 
-    def observe(self, truth: TrafficTruth) -> Target | None:
+    def counts(self) -> dict[str, int]:
+        """The ideal sensor never drops a measurement."""
+        return {}
+
+    def log(self, reference: VehicleTruth | None) -> dict[str, float]:
+        """What the controller was given (the truth itself)."""
+        last = self._last
+        return {
+            "gap_meas_m": last.gap_m if last is not None else math.nan,
+            "v_rel_meas_mps": last.v_mps - self._v_ego_mps if last is not None else math.nan,
+        }
+
+    def observe(self, truth: TrafficTruth, x_ego_m: float, v_ego_mps: float) -> Target | None:
         """The true in-path target, or ``None`` when the path is free."""
         vehicle = in_path_vehicle(truth, self.params)
+        self._last = vehicle
+        self._v_ego_mps = v_ego_mps
         if vehicle is None:
             return None
         return Target(

@@ -1,0 +1,209 @@
+"""The perception layer of Fig. 1: radar + camera -> preprocessing -> fusion -> ACC target.
+
+Each sensor samples the SUMO truth on its own clock (its period) and delivers every frame after
+its latency; a lost frame is delivered as "nothing" at the time it was due, so the
+preprocessing chain sees one call per sensor cycle (its Eq. (5) bridging works per cycle).
+At each control step the fusion combines the newest output of both chains and selects the
+target (SPEC section 9).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from acc_sumo.controller.base import Target
+from acc_sumo.sensors.camera import CameraModel
+from acc_sumo.sensors.clutter import roadside_clutter
+from acc_sumo.sensors.fusion import DecisionFusion, FusionParams
+from acc_sumo.sensors.preprocess import PreprocessParams, TrackPreprocessor
+from acc_sumo.sensors.radar import RadarModel
+from acc_sumo.sensors.settings import SensorSettings, camera_for_weather, radar_for_weather
+from acc_sumo.sensors.types import SceneObject, SensorFrame, Track
+from acc_sumo.sumo_adapter import TrafficTruth, VehicleTruth
+
+MATCH_RADIUS_M = 3.0
+"""A sensor's estimate counts as "of the reference object" within this distance (logging only)."""
+
+
+def scene_objects(truth: TrafficTruth, v_ego_mps: float) -> list[SceneObject]:
+    """SUMO's road users as seen from the ego front bumper (relative speeds)."""
+    objects = [
+        SceneObject(
+            id=v.id,
+            kind="vehicle",
+            x_m=v.gap_m,
+            y_m=v.lateral_m,
+            vx_mps=v.v_mps - v_ego_mps,
+            ax_mps2=v.a_mps2,
+            width_m=v.width_m,
+        )
+        for v in truth.vehicles
+    ]
+    objects += [
+        SceneObject(
+            id=p.id,
+            kind="pedestrian",
+            x_m=p.gap_m,
+            y_m=p.lateral_m,
+            vx_mps=p.v_mps - v_ego_mps,
+            width_m=p.width_m,
+        )
+        for p in truth.pedestrians
+    ]
+    return objects
+
+
+@dataclass
+class _SensorChain:
+    """One sensor, its delivery queue and its preprocessing chain."""
+
+    model: RadarModel | CameraModel
+    preprocessor: TrackPreprocessor
+    period_s: float
+    latency_s: float
+    next_cycle: int = 0
+    queue: list[tuple[float, int, SensorFrame | None]] = field(default_factory=list)
+    tracks: tuple[Track, ...] = ()
+    raw: list[tuple[float, float]] = field(default_factory=list)
+    cycles: int = 0
+
+    def sample(self, t_s: float, objects: list[SceneObject]) -> None:
+        """Take every measurement whose cycle time has come (at most one per control step)."""
+        while self.next_cycle * self.period_s <= t_s + 1e-9:
+            t_cycle = self.next_cycle * self.period_s
+            frame = self.model.measure(t_cycle, objects)
+            heapq.heappush(self.queue, (t_cycle + self.latency_s, self.next_cycle, frame))
+            self.next_cycle += 1
+
+    def deliver(self, t_s: float) -> tuple[Track, ...] | None:
+        """Run the preprocessing on every cycle due by ``t_s``; the newest tracks or None."""
+        updated = False
+        while self.queue and self.queue[0][0] <= t_s + 1e-9:
+            _due, cycle, frame = heapq.heappop(self.queue)
+            self.tracks = self.preprocessor.update(cycle * self.period_s, frame)
+            self.raw = self._raw_points(frame)
+            self.cycles += 1
+            updated = True
+        return self.tracks if updated else None
+
+    def _raw_points(self, frame: SensorFrame | None) -> list[tuple[float, float]]:
+        """The frame's non-empty detections in the vehicle frame (nothing if it was lost)."""
+        if frame is None:
+            return []
+        params = self.preprocessor.params
+        return [
+            (d.x_m + params.mount_x_m, d.y_m + params.mount_y_m)
+            for d in frame.detections
+            if abs(d.vx_mps - params.empty_speed_mps) > 1e-6
+        ]
+
+
+class FusedPerception:
+    """Radar and camera models, their preprocessing chains and the decision-level fusion."""
+
+    name = "fusion"
+
+    def __init__(self, settings: SensorSettings, seed: int, ego_width_m: float) -> None:
+        self.settings = settings
+        self.seed = seed
+        self.ego_width_m = ego_width_m
+        self.reset()
+
+    def reset(self) -> None:
+        """New random streams (seeded) and empty chains."""
+        rng = np.random.default_rng(self.seed)
+        radar, camera = radar_for_weather(self.settings), camera_for_weather(self.settings)
+        gates = {"long_gate_m": self.settings.long_gate_m, "lat_gate_m": self.settings.lat_gate_m}
+        self.radar = _SensorChain(
+            RadarModel(radar, np.random.default_rng(rng.integers(2**63))),
+            TrackPreprocessor(
+                "radar",
+                PreprocessParams(
+                    period_s=radar.period_s,
+                    mount_x_m=radar.mount_x_m,
+                    mount_y_m=radar.mount_y_m,
+                    drop_empty=True,
+                    **gates,
+                ),
+            ),
+            radar.period_s,
+            radar.latency_s,
+        )
+        self.camera = _SensorChain(
+            CameraModel(camera, np.random.default_rng(rng.integers(2**63))),
+            TrackPreprocessor(
+                "camera",
+                PreprocessParams(
+                    period_s=camera.period_s,
+                    mount_x_m=camera.mount_x_m,
+                    mount_y_m=camera.mount_y_m,
+                    drop_empty=False,
+                    **gates,
+                ),
+            ),
+            camera.period_s,
+            camera.latency_s,
+        )
+        self.fusion = DecisionFusion(FusionParams())
+        self.target: Target | None = None
+        self.v_ego_mps = 0.0
+
+    def observe(self, truth: TrafficTruth, x_ego_m: float, v_ego_mps: float) -> Target | None:
+        """Sense, preprocess and fuse; the ACC target of this control step."""
+        self.v_ego_mps = v_ego_mps
+        objects = scene_objects(truth, v_ego_mps)
+        objects += roadside_clutter(x_ego_m, v_ego_mps, self.settings.radar)
+        for chain in (self.radar, self.camera):
+            chain.sample(truth.t_s, objects)
+        radar_tracks = self.radar.deliver(truth.t_s)
+        camera_tracks = self.camera.deliver(truth.t_s)
+        self.target = self.fusion.update(truth.t_s, radar_tracks, camera_tracks, v_ego_mps)
+        return self.target
+
+    def counts(self) -> dict[str, int]:
+        """Dropped bad measurements per sensor and reason, for the metrics."""
+        result = {}
+        for chain in (self.radar, self.camera):
+            for reason, count in chain.preprocessor.counts.items():
+                result[f"{chain.preprocessor.sensor}_{reason}"] = int(count)
+        return result
+
+    def log(self, reference: VehicleTruth | None) -> dict[str, float | bool]:
+        """What each sensor and the fusion reported for the reference object (NaN: nothing)."""
+        row: dict[str, float] = {}
+        target = self.target
+        row["gap_meas_m"] = target.gap_m if target is not None else math.nan
+        row["v_rel_meas_mps"] = (
+            target.v_lead_mps - self.v_ego_mps if target is not None else math.nan
+        )
+        estimates = {
+            "radar_raw": self.radar.raw,
+            "camera_raw": self.camera.raw,
+            "radar": [(t.x_m, t.y_m) for t in self.radar.tracks],
+            "camera": [(t.x_m, t.y_m) for t in self.camera.tracks],
+            "fused": [(o.x_m, o.y_m) for o in self.fusion.objects],
+        }
+        row["ref_in_view"] = reference is not None and (
+            self.settings.long_gate_m[0] < reference.gap_m < self.settings.long_gate_m[1]
+            and self.settings.lat_gate_m[0] < reference.lateral_m < self.settings.lat_gate_m[1]
+        )
+        for name, points in estimates.items():
+            x, y = _nearest(points, reference)
+            row[f"{name}_x_m"], row[f"{name}_y_m"] = x, y
+        return row
+
+
+def _nearest(points: list[tuple[float, float]], reference: VehicleTruth | None) -> tuple:
+    """The estimate nearest the reference object, if within MATCH_RADIUS_M."""
+    if reference is None or not points:
+        return math.nan, math.nan
+    xy = np.asarray(points)
+    distance = np.hypot(xy[:, 0] - reference.gap_m, xy[:, 1] - reference.lateral_m)
+    i = int(np.argmin(distance))
+    if distance[i] > MATCH_RADIUS_M:
+        return math.nan, math.nan
+    return float(xy[i, 0]), float(xy[i, 1])

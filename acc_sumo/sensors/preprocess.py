@@ -1,0 +1,410 @@
+"""One sensor's preprocessing chain: detections -> valid, filtered tracks (paper Section 3).
+
+The rules of SPEC section 9, applied once per sensor cycle in this order:
+
+1. bad values: a detection with a NaN or infinite field is dropped (counted ``"nan"``);
+2. empty targets: the ESR's "No Target" slots (speed 81.91 m/s) are dropped, radar only
+   (``drop_empty=False`` for the camera, which sends nothing when it sees nothing);
+3. gates, in the vehicle frame: kept only strictly inside ``long_gate_m`` and ``lat_gate_m``,
+   open intervals as the paper writes them ("(0, 30) m and (-3, 3) m"): a detection exactly on
+   an edge is dropped (``"gated"``);
+4. duplicate ids: when several surviving detections of one frame carry the same id, all of them
+   are dropped (the history of that id is ambiguous) and each is counted (``"duplicate_id"``);
+5. validity: a raw id becomes a valid track once seen in ``valid_cycles`` consecutive cycles
+   with every cycle-to-cycle change strictly below the three limits; a change at or above a
+   limit restarts the count at 1 (a lost frame breaks the run too);
+6. mean filter: a track's output is the mean of its last ``mean_window`` samples of ``x``,
+   ``y`` and ``vx`` (fewer just after it became valid);
+7. bridging, Eq. (5): when a valid track's id is missing (frame lost or id absent), its latest
+   sample is propagated by the constant-acceleration model over ``T_E = period_s``
+   (``x += vx T + a T^2 / 2``, ``vx += a T``, ``y += vy T``) and the prediction takes that
+   cycle's slot in the mean-filter window, so the output is still the mean of the last
+   ``mean_window`` samples (measured or predicted) and resumes without a step when the
+   measurements return; such outputs carry ``predicted=True``. A track is bridged for at most
+   ``max_bridged_cycles`` consecutive cycles, then dropped;
+8. re-association: a new raw id (not yet valid) whose detection differs from a bridged track's
+   prediction by strictly less than 1.3 m longitudinally, 0.25 m/s in speed and 12 degrees in
+   azimuth (``atan2(y, x)`` in the sensor frame) takes that track over at once: same stable id,
+   same history, no new validity run. Several candidates: greedy, closest pair first (sum of the
+   three differences, each divided by its limit).
+
+Choices where the paper is silent:
+
+- ``a`` and ``vy`` of Eq. (5) are the least-squares slopes of ``vx`` and ``y`` against time over
+  the track's window, re-estimated at every measured cycle and held while bridging (Eq. (5)
+  keeps ``a_{n+1|n} = a_n``); ``ax_mps2`` of every output ``Track`` is that slope.
+- Stable track ids are issued by a counter (1, 2, ...) per preprocessor, never reused until
+  ``reset()``: the sensor's raw ids are recycled for other objects, so they are not reused.
+- A valid track whose own raw id comes back with a change at or above a validity limit has lost
+  that id (another object took it, or the report is a glitch): the track is bridged as if its id
+  were missing, and the detection starts a new validity run; it cannot re-associate with the
+  track it just broke from in that same cycle.
+- An out-of-order (``t_s`` at or before the previous cycle's) or non-finite-time call is ignored
+  as a whole (counted ``"out_of_order"`` / ``"nan"``) and returns the previous cycle's output.
+- ``t_s`` (the argument) is the cycle's time; ``frame.t_s`` is not read.
+
+Sensor frame -> vehicle frame: ``x_vehicle = x_sensor + mount_x_m``, ``y`` likewise.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from acc_sumo.sensors.types import Detection, SensorFrame, SensorName, Track
+
+COUNT_REASONS = ("nan", "empty", "gated", "duplicate_id", "out_of_order")
+"""Keys of ``TrackPreprocessor.counts``: why detections (or whole frames) were dropped."""
+
+EMPTY_SPEED_TOLERANCE_MPS = 1e-6
+"""A radar slot whose speed is within this of ``empty_speed_mps`` is an empty slot."""
+
+
+@dataclass(frozen=True)
+class PreprocessParams:
+    """Settings of one sensor's preprocessing chain (paper Section 3, SPEC section 9)."""
+
+    period_s: float
+    """The sensor's cycle ``T_E`` of Eq. (5) (ESR: 0.05 s)."""
+    long_gate_m: tuple[float, float] = (0.0, 150.0)
+    """Open interval of kept longitudinal positions, vehicle frame (paper's low-speed (0, 30))."""
+    lat_gate_m: tuple[float, float] = (-4.0, 4.0)
+    """Open interval of kept lateral positions, vehicle frame (paper: (-3, 3))."""
+    empty_speed_mps: float = 81.91
+    """Speed the ESR puts in its "No Target" slots."""
+    drop_empty: bool = True
+    """Drop empty slots (radar); False for the camera chain."""
+    valid_cycles: int = 5
+    """Consecutive cycles a raw id must be seen, with small changes, to become valid."""
+    max_step_long_m: float = 0.7
+    """Largest cycle-to-cycle change of ``x`` of a valid run (exclusive)."""
+    max_step_lat_m: float = 0.7
+    """Largest cycle-to-cycle change of ``y`` of a valid run (exclusive)."""
+    max_step_speed_mps: float = 0.3
+    """Largest cycle-to-cycle change of ``vx`` of a valid run (exclusive)."""
+    step_from_motion: bool = True
+    """Measure the changes against the object's own motion (Eq. 5 from the history's ``vx``,
+    ``a``, ``vy``), not against the last sample. The paper's literal rule, made on a low-speed
+    platform, would never validate a target closing faster than 0.7 m per cycle (14 m/s at 20 Hz, 10.5 m/s at 15 Hz), i.e.
+    every highway cut-in; at the paper's speeds the two rules agree. ``False``: literal."""
+    mean_window: int = 5
+    """Samples averaged by the mean filter ("the five nearest data points")."""
+    lag_free_mean: bool = True
+    """Carry each sample to the newest cycle with the track's own motion (``vx``, ``a``,
+    ``vy``) before averaging. A plain mean of 5 samples lags a moving target by 2 cycles:
+    1 m at 10 m/s closing and 20 Hz, which on the highway costs metres of minimum gap; on the
+    paper's slow platform the two agree. ``False``: the paper's plain mean."""
+    reassoc_long_m: float = 1.3
+    """Re-association: largest ``x`` difference to a bridged track's prediction (exclusive)."""
+    reassoc_speed_mps: float = 0.25
+    """Re-association: largest ``vx`` difference to the prediction (exclusive)."""
+    reassoc_azimuth_deg: float = 12.0
+    """Re-association: largest azimuth difference, sensor frame (exclusive)."""
+    max_bridged_cycles: int = 5
+    """Consecutive cycles a valid track may be predicted before it is dropped.
+
+    5 cycles (0.25 s for a 20 Hz radar) equals the validity run: a track is never bridged longer
+    than it took to confirm it, and an acceleration error of 3 m/s^2 moves the Eq. (5)
+    prediction by only ``0.5 * 3 * 0.25^2 = 0.09 m`` over that time, well inside the 1.3 m
+    re-association gate, so a target that comes back is still picked up.
+    """
+    mount_x_m: float = 0.0
+    """Sensor position ahead of the ego front bumper (negative: behind it)."""
+    mount_y_m: float = 0.0
+    """Sensor position left of the ego centre line."""
+
+    def __post_init__(self) -> None:
+        floats = (
+            self.period_s,
+            *self.long_gate_m,
+            *self.lat_gate_m,
+            self.empty_speed_mps,
+            self.max_step_long_m,
+            self.max_step_lat_m,
+            self.max_step_speed_mps,
+            self.reassoc_long_m,
+            self.reassoc_speed_mps,
+            self.reassoc_azimuth_deg,
+            self.mount_x_m,
+            self.mount_y_m,
+        )
+        if not all(math.isfinite(value) for value in floats):
+            raise ValueError(f"preprocessing parameters must be finite: {self}")
+        if self.period_s <= 0:
+            raise ValueError(f"period_s must be positive: {self.period_s}")
+        for name in ("long_gate_m", "lat_gate_m"):
+            gate = getattr(self, name)
+            if len(gate) != 2 or not gate[0] < gate[1]:
+                raise ValueError(f"{name} must be (low, high) with low < high: {gate}")
+        limits = (
+            self.max_step_long_m,
+            self.max_step_lat_m,
+            self.max_step_speed_mps,
+            self.reassoc_long_m,
+            self.reassoc_speed_mps,
+            self.reassoc_azimuth_deg,
+        )
+        if min(limits) <= 0:
+            raise ValueError(f"change and re-association limits must be positive: {self}")
+        if self.reassoc_azimuth_deg >= 180.0:
+            raise ValueError(f"reassoc_azimuth_deg must be below 180: {self.reassoc_azimuth_deg}")
+        if self.valid_cycles < 1 or self.mean_window < 1 or self.max_bridged_cycles < 0:
+            raise ValueError(
+                "valid_cycles and mean_window must be >= 1, max_bridged_cycles >= 0: "
+                f"{self.valid_cycles}, {self.mean_window}, {self.max_bridged_cycles}"
+            )
+
+
+@dataclass(frozen=True)
+class _Sample:
+    """One cycle's state of an object, vehicle frame."""
+
+    t_s: float
+    x_m: float
+    y_m: float
+    vx_mps: float
+    predicted: bool = False
+
+
+@dataclass(eq=False)
+class _History:
+    """The recent samples of one raw id (a candidate) or of one valid track."""
+
+    samples: deque[_Sample]
+    """The last ``mean_window`` samples, measured or predicted."""
+    run_cycles: int = 1
+    """Consecutive cycles seen with small changes (candidates)."""
+    track_id: int | None = None
+    """Stable id once valid."""
+    raw_id: int | None = None
+    """The sensor id currently feeding a valid track (None after it lost it)."""
+    missed_cycles: int = 0
+    """Consecutive cycles bridged by prediction."""
+    ax_mps2: float = 0.0
+    """Slope of ``vx`` over the window (``a`` of Eq. (5)), held while bridging."""
+    vy_mps: float = 0.0
+    """Slope of ``y`` over the window, held while bridging."""
+
+    def append(self, sample: _Sample) -> None:
+        """Add a measured sample and re-estimate the slopes."""
+        self.samples.append(sample)
+        t = np.array([s.t_s for s in self.samples])
+        self.ax_mps2 = _slope(t, np.array([s.vx_mps for s in self.samples]))
+        self.vy_mps = _slope(t, np.array([s.y_m for s in self.samples]))
+
+    def predict(self, t_s: float, period_s: float) -> _Sample:
+        """Eq. (5): the latest sample propagated one cycle at constant acceleration."""
+        last, a, T = self.samples[-1], self.ax_mps2, period_s
+        return _Sample(
+            t_s=t_s,
+            x_m=last.x_m + last.vx_mps * T + 0.5 * a * T**2,
+            y_m=last.y_m + self.vy_mps * T,
+            vx_mps=last.vx_mps + a * T,
+            predicted=True,
+        )
+
+
+def _slope(t: np.ndarray, values: np.ndarray) -> float:
+    """Least-squares slope of ``values`` against ``t`` (0 with fewer than two samples)."""
+    dt = t - t.mean()
+    denominator = float(dt @ dt)
+    return float(dt @ (values - values.mean())) / denominator if denominator > 0 else 0.0
+
+
+class TrackPreprocessor:
+    """Empty/gate/bad-value filtering, validity, mean filter, Eq. (5) bridging, re-association."""
+
+    def __init__(self, sensor: SensorName, params: PreprocessParams) -> None:
+        self.sensor = sensor
+        self.params = params
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every track, candidate and count; stable ids start again at 1."""
+        self.counts: dict[str, int] = dict.fromkeys(COUNT_REASONS, 0)
+        self._tracks: list[_History] = []
+        self._candidates: dict[int, _History] = {}
+        self._next_track_id = 1
+        self._last_t_s: float | None = None
+        self._output: tuple[Track, ...] = ()
+
+    def update(self, t_s: float, frame: SensorFrame | None) -> tuple[Track, ...]:
+        """Process one sensor cycle (``frame=None``: its frame was lost); the valid tracks."""
+        if frame is not None and frame.sensor != self.sensor:
+            raise ValueError(f"{self.sensor} preprocessor given a {frame.sensor} frame")
+        if not math.isfinite(t_s):
+            self.counts["nan"] += 1
+            return self._output
+        if self._last_t_s is not None and t_s <= self._last_t_s:
+            self.counts["out_of_order"] += 1
+            return self._output
+        self._last_t_s = t_s
+        samples = self._accepted(t_s, frame.detections) if frame is not None else {}
+
+        # Valid tracks whose own raw id is reported with a small change: measured.
+        missed: list[_History] = []
+        broken: set[int] = set()
+        for track in self._tracks:
+            sample = samples.get(track.raw_id) if track.raw_id is not None else None
+            if sample is not None and self._small_step(track, sample):
+                track.append(samples.pop(track.raw_id))
+                track.missed_cycles = 0
+            else:
+                if sample is not None:
+                    broken.add(track.raw_id)
+                    track.raw_id = None
+                missed.append(track)
+
+        # The others are predicted (Eq. 5); a new raw id near a prediction takes the track over.
+        predictions = {track.track_id: track.predict(t_s, self.params.period_s) for track in missed}
+        for track, raw_id in self._reassociate(missed, predictions, samples, broken):
+            track.raw_id = raw_id
+            track.append(samples.pop(raw_id))
+            track.missed_cycles = 0
+            missed.remove(track)
+        for track in missed:
+            track.missed_cycles += 1
+            if track.missed_cycles > self.params.max_bridged_cycles:
+                self._tracks.remove(track)
+            else:
+                track.samples.append(predictions[track.track_id])
+
+        self._advance_candidates(samples)
+        self._tracks.sort(key=lambda track: track.track_id)
+        self._output = tuple(self._track(track) for track in self._tracks)
+        return self._output
+
+    def _accepted(self, t_s: float, detections: tuple[Detection, ...]) -> dict[int, _Sample]:
+        """Rules 1-4: the frame's usable detections by raw id, in the vehicle frame."""
+        p = self.params
+        kept: list[tuple[int, _Sample]] = []
+        for d in detections:
+            if not all(math.isfinite(v) for v in (d.x_m, d.y_m, d.vx_mps)):
+                self.counts["nan"] += 1
+                continue
+            if p.drop_empty and abs(d.vx_mps - p.empty_speed_mps) < EMPTY_SPEED_TOLERANCE_MPS:
+                self.counts["empty"] += 1
+                continue
+            x_m, y_m = d.x_m + p.mount_x_m, d.y_m + p.mount_y_m
+            in_gate = (
+                p.long_gate_m[0] < x_m < p.long_gate_m[1]
+                and p.lat_gate_m[0] < y_m < p.lat_gate_m[1]
+            )
+            if not in_gate:
+                self.counts["gated"] += 1
+                continue
+            kept.append((d.track_id, _Sample(t_s, x_m, y_m, d.vx_mps)))
+        ids = [raw_id for raw_id, _ in kept]
+        duplicated = {raw_id for raw_id in ids if ids.count(raw_id) > 1}
+        self.counts["duplicate_id"] += sum(raw_id in duplicated for raw_id in ids)
+        return {raw_id: sample for raw_id, sample in kept if raw_id not in duplicated}
+
+    def _small_step(self, history: _History, current: _Sample) -> bool:
+        """Rule 4: every cycle-to-cycle change strictly below its limit.
+
+        With ``step_from_motion`` the change is measured against the history's own motion
+        (Eq. 5 with its estimated ``vx``, ``a`` and ``vy``), so a target that closes fast or
+        whose relative speed changes while the ego brakes hard stays valid; the limits then
+        bound what is left: noise, jumps to another object.
+        """
+        p = self.params
+        previous = history.samples[-1]
+        dt = current.t_s - previous.t_s
+        expected = (previous.x_m, previous.y_m, previous.vx_mps)
+        if p.step_from_motion:
+            a = history.ax_mps2
+            expected = (
+                previous.x_m + previous.vx_mps * dt + 0.5 * a * dt**2,
+                previous.y_m + history.vy_mps * dt,
+                previous.vx_mps + a * dt,
+            )
+        return (
+            abs(current.x_m - expected[0]) < p.max_step_long_m
+            and abs(current.y_m - expected[1]) < p.max_step_lat_m
+            and abs(current.vx_mps - expected[2]) < p.max_step_speed_mps
+        )
+
+    def _azimuth_rad(self, sample: _Sample) -> float:
+        """Bearing of a sample seen from the sensor (its own frame)."""
+        return math.atan2(sample.y_m - self.params.mount_y_m, sample.x_m - self.params.mount_x_m)
+
+    def _reassociate(
+        self,
+        missed: list[_History],
+        predictions: dict[int, _Sample],
+        samples: dict[int, _Sample],
+        excluded: set[int],
+    ) -> list[tuple[_History, int]]:
+        """Rule 8: (track, new raw id) pairs within the three limits, closest pairs first."""
+        p = self.params
+        pairs: list[tuple[float, int, int, _History]] = []
+        for track in missed:
+            predicted = predictions[track.track_id]
+            for raw_id, sample in samples.items():
+                if raw_id in excluded:
+                    continue
+                d_long = abs(sample.x_m - predicted.x_m) / p.reassoc_long_m
+                d_speed = abs(sample.vx_mps - predicted.vx_mps) / p.reassoc_speed_mps
+                d_azimuth = abs(
+                    math.remainder(
+                        self._azimuth_rad(sample) - self._azimuth_rad(predicted), math.tau
+                    )
+                ) / math.radians(p.reassoc_azimuth_deg)
+                if max(d_long, d_speed, d_azimuth) < 1.0:
+                    pairs.append((d_long + d_speed + d_azimuth, track.track_id, raw_id, track))
+        pairs.sort(key=lambda pair: pair[:3])
+        taken_tracks: set[int] = set()
+        taken_ids: set[int] = set()
+        matches = []
+        for _score, track_id, raw_id, track in pairs:
+            if track_id not in taken_tracks and raw_id not in taken_ids:
+                taken_tracks.add(track_id)
+                taken_ids.add(raw_id)
+                matches.append((track, raw_id))
+        return matches
+
+    def _advance_candidates(self, samples: dict[int, _Sample]) -> None:
+        """Rule 5 for the raw ids left: extend or restart their runs; promote complete runs."""
+        p = self.params
+        candidates: dict[int, _History] = {}
+        for raw_id, sample in samples.items():
+            history = self._candidates.get(raw_id)
+            if history is not None and self._small_step(history, sample):
+                history.run_cycles += 1
+            else:
+                history = _History(samples=deque(maxlen=p.mean_window))
+            history.append(sample)
+            if history.run_cycles >= p.valid_cycles:
+                history.track_id, history.raw_id = self._next_track_id, raw_id
+                self._next_track_id += 1
+                self._tracks.append(history)
+            else:
+                candidates[raw_id] = history
+        self._candidates = candidates
+
+    def _track(self, history: _History) -> Track:
+        """Rule 6: the mean-filtered output of one valid track."""
+        samples = history.samples
+        t_last = samples[-1].t_s
+        age = np.array([t_last - s.t_s for s in samples])
+        x = np.array([s.x_m for s in samples])
+        y = np.array([s.y_m for s in samples])
+        vx = np.array([s.vx_mps for s in samples])
+        if self.params.lag_free_mean:  # each sample carried to t_last with the track's motion
+            a = history.ax_mps2
+            x = x + vx * age + 0.5 * a * age**2
+            y = y + history.vy_mps * age
+            vx = vx + a * age
+        return Track(
+            sensor=self.sensor,
+            track_id=history.track_id,
+            t_s=t_last,
+            x_m=float(np.mean(x)),
+            y_m=float(np.mean(y)),
+            vx_mps=float(np.mean(vx)),
+            ax_mps2=history.ax_mps2,
+            predicted=samples[-1].predicted,
+        )
