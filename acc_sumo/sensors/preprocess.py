@@ -88,8 +88,9 @@ class PreprocessParams:
     step_from_motion: bool = True
     """Measure the changes against the object's own motion (Eq. 5 from the history's ``vx``,
     ``a``, ``vy``), not against the last sample. The paper's literal rule, made on a low-speed
-    platform, would never validate a target closing faster than 0.7 m per cycle (14 m/s at 20 Hz, 10.5 m/s at 15 Hz), i.e.
-    every highway cut-in; at the paper's speeds the two rules agree. ``False``: literal."""
+    platform, would never validate a target closing faster than 0.7 m per cycle (14 m/s at
+    20 Hz, 10.5 m/s at 15 Hz), nor one whose speed changes by 0.3 m/s per cycle while the ego
+    brakes hard; at the paper's speeds the two rules agree. ``False``: literal."""
     mean_window: int = 5
     """Samples averaged by the mean filter ("the five nearest data points")."""
     lag_free_mean: bool = True
