@@ -209,6 +209,7 @@ def _trace_row(
         "lateral_lead_m": target.lateral_m if target is not None else math.nan,
         **upper.log(),
         "torque_nm": command.torque_nm,
+        "torque_actual_nm": ego.torque_nm,
         "brake_pressure": command.brake_pressure_kpa,
         "actuator": command.actuator,
         "collision": bool(truth.collisions) or (target is not None and gap <= 0.0),
