@@ -1,0 +1,160 @@
+"""Controller comparison figure in the layout of the paper's Fig. 7 and Fig. 8.
+
+Five panels over one shared time axis, every controller's run overlaid in its own colour:
+(a) speed ``v_ego`` (and the lead's ``v_lead``, dashed), (b) acceleration ``a_ego``, (c) inter
+distance ``gap`` with each run's safe distance ``d_safe`` (dashed), (d) distance error ``dd``,
+(e) the fuzzy-scheduled weights ``Q_d``, ``Q_v``, ``Q_a`` of the ``dynamic`` MPC. Drawn from the
+runs' trace tables alone (README "Outputs"), with ``matplotlib.figure.Figure`` and the Agg
+canvas, so no display and no pyplot state.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+DPI = 120
+"""Resolution of the written PNG [dots per inch]."""
+CONTROLLER_STYLE: dict[str, dict] = {
+    "lqr": {"color": "tab:blue", "label": "LQR"},
+    "constant": {"color": "tab:orange", "label": "constant MPC"},
+    "dynamic": {"color": "tab:green", "label": "dynamic MPC"},
+}
+"""Colour and legend label per controller (plot styling as data); the same in every panel."""
+EXTRA_COLOURS: tuple[str, ...] = ("tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
+"""Colours of controllers not in :data:`CONTROLLER_STYLE`, in order of appearance."""
+EGO_LINE = {"linewidth": 1.6, "linestyle": "-"}
+"""Line of the ego's own signals (``v_ego``, ``a_ego``, ``gap``, ``dd``)."""
+REFERENCE_LINE = {"linewidth": 1.1, "linestyle": "--", "alpha": 0.85}
+"""Line of the reference each run is compared with (``v_lead``, ``d_safe``)."""
+COMMON_LEAD = {"color": "0.35", "linewidth": 1.3, "linestyle": "--", "label": "lead v_lead"}
+"""The lead's speed, drawn once when it is the same in every run."""
+WEIGHT_STYLE: dict[str, dict] = {
+    "Q_d": {"color": "tab:red", "label": "Q_d (distance)"},
+    "Q_v": {"color": "tab:purple", "label": "Q_v (speed)"},
+    "Q_a": {"color": "tab:gray", "label": "Q_a (acceleration)"},
+}
+"""Line colour and label of each MPC weight in panel (e)."""
+WEIGHTS_OF = "dynamic"
+"""Controller whose weights panel (e) shows."""
+PANELS: dict[str, dict[str, str]] = {
+    "speed": {"title": "(a) speed", "ylabel": "speed v [m/s]"},
+    "accel": {"title": "(b) acceleration", "ylabel": "acceleration a_ego [m/s²]"},
+    "gap": {"title": "(c) inter distance", "ylabel": "distance [m]"},
+    "dd": {"title": "(d) distance error", "ylabel": "dd = gap - d_safe [m]"},
+    "weights": {"title": f"(e) weights of the {WEIGHTS_OF} MPC", "ylabel": "weight [-]"},
+}
+"""Title (with the paper's panel letter) and y label, with unit, of each panel."""
+
+
+def controller_styles(controllers: list[str]) -> dict[str, dict]:
+    """Colour and label of each controller: :data:`CONTROLLER_STYLE`, else the next extra colour."""
+    styles: dict[str, dict] = {}
+    extra = iter(EXTRA_COLOURS * (1 + len(controllers) // len(EXTRA_COLOURS)))
+    for name in controllers:
+        styles[name] = CONTROLLER_STYLE.get(name) or {"color": next(extra), "label": name}
+    return styles
+
+
+def _same_lead(traces: Mapping[str, pd.DataFrame]) -> bool:
+    """Whether every run saw the same lead speed at the same times (then it is drawn once)."""
+    frames = list(traces.values())
+    first = frames[0]
+    for other in frames[1:]:
+        if len(other) != len(first):
+            return False
+        if not np.allclose(other["t_s"], first["t_s"]):
+            return False
+        if not np.allclose(other["v_lead_mps"], first["v_lead_mps"], atol=1e-6, equal_nan=True):
+            return False
+    return True
+
+
+def _note(axes, text: str) -> None:
+    axes.text(
+        0.5, 0.5, text, transform=axes.transAxes, ha="center", va="center", color="0.4",
+        fontsize=11,
+    )  # fmt: skip
+
+
+def plot_comparison(
+    traces: Mapping[str, pd.DataFrame], path: str | Path, title: str = ""
+) -> Path:
+    """Paper Fig. 7/8 layout: panels (a)-(e) with every controller's trace overlaid.
+
+    ``traces`` maps a controller name to its run's trace table; order sets the legend order.
+    Writes a PNG to ``path`` (parent folders created) and returns the path.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    styles = controller_styles(list(traces))
+    figure = Figure(figsize=(12.0, 10.0), layout="constrained")
+    grid = figure.add_gridspec(3, 2, height_ratios=[1.0, 1.0, 0.85])
+    speed = figure.add_subplot(grid[0, 0])
+    axes = {
+        "speed": speed,
+        "accel": figure.add_subplot(grid[0, 1], sharex=speed),
+        "gap": figure.add_subplot(grid[1, 0], sharex=speed),
+        "dd": figure.add_subplot(grid[1, 1], sharex=speed),
+        "weights": figure.add_subplot(grid[2, :], sharex=speed),
+    }
+
+    lead_once = bool(traces) and _same_lead(traces)
+    for name, trace in traces.items():
+        colour = styles[name]["color"]
+        t = trace["t_s"]
+        axes["speed"].plot(t, trace["v_ego_mps"], color=colour, **EGO_LINE)
+        if not lead_once:
+            axes["speed"].plot(t, trace["v_lead_mps"], color=colour, **REFERENCE_LINE)
+        axes["accel"].plot(t, trace["a_ego_mps2"], color=colour, **EGO_LINE)
+        axes["gap"].plot(t, trace["gap_m"], color=colour, **EGO_LINE)
+        axes["gap"].plot(t, trace["d_safe_m"], color=colour, **REFERENCE_LINE)
+        axes["dd"].plot(t, trace["dd_m"], color=colour, **EGO_LINE)
+    if lead_once:
+        first = next(iter(traces.values()))
+        axes["speed"].plot(first["t_s"], first["v_lead_mps"], **COMMON_LEAD)
+
+    weights = traces.get(WEIGHTS_OF)
+    if weights is not None and {"Q_d", "Q_v", "Q_a"} <= set(weights.columns):
+        for column, style in WEIGHT_STYLE.items():
+            axes["weights"].plot(weights["t_s"], weights[column], linewidth=1.6, **style)
+        axes["weights"].legend(loc="upper right", fontsize=9, ncols=3)
+    else:
+        _note(axes["weights"], f"no {WEIGHTS_OF} MPC run")
+    if not traces:
+        for name in ("speed", "accel", "gap", "dd"):
+            _note(axes[name], "no successful run")
+
+    # Line-style keys: what the solid and the dashed lines of a panel are.
+    speed_keys = [axes["speed"].plot([], [], color="0.2", **EGO_LINE, label="ego v_ego")[0]]
+    if not lead_once:
+        speed_keys.append(
+            axes["speed"].plot([], [], color="0.2", **REFERENCE_LINE, label="lead v_lead")[0]
+        )
+    axes["speed"].legend(loc="best", fontsize=9)
+    axes["gap"].plot([], [], color="0.2", **EGO_LINE, label="gap")
+    axes["gap"].plot([], [], color="0.2", **REFERENCE_LINE, label="safe distance d_safe")
+    axes["gap"].legend(loc="best", fontsize=9)
+    axes["dd"].axhline(0.0, color="0.5", linewidth=0.8)
+
+    for name, ax in axes.items():
+        ax.set_title(PANELS[name]["title"], loc="left", fontweight="bold")
+        ax.set_ylabel(PANELS[name]["ylabel"])
+        ax.grid(True, alpha=0.3)
+        if name != "weights":
+            ax.tick_params(labelbottom=False)
+    axes["weights"].set_xlabel("time t [s]")
+
+    handles = [
+        axes["accel"].plot([], [], color=style["color"], linewidth=2.5, label=style["label"])[0]
+        for style in styles.values()
+    ]
+    if handles:
+        figure.legend(handles=handles, loc="outside upper center", ncols=len(handles))
+    figure.suptitle(title or "Controllers compared (cf. paper Fig. 7-8)", fontsize=13)
+    figure.savefig(path, dpi=DPI, format="png")
+    return path
