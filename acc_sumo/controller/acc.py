@@ -21,6 +21,15 @@ class AccParams:
     """CC-mode law."""
     modes: ModeSwitchParams = field(default_factory=ModeSwitchParams)
     """CC/FC switch timing."""
+    standstill_hold: bool = True
+    """Once the host has come to a stop behind a standing target, hold (``a_des <= 0``) until
+    the target pulls away (``v_lead > standstill_release_mps``). Not in the paper; every
+    stop-and-go ACC has it (ISO 22179), and without it measurement noise of a few centimetres
+    on the gap makes the stopped host creep forward again."""
+    standstill_speed_mps: float = 0.05
+    """The host counts as standing below this speed."""
+    standstill_release_mps: float = 0.5
+    """The target counts as pulling away above this speed."""
     limit_to_set_speed: bool = False
     """``False`` reproduces the paper (FC may exceed the set speed, Fig. 8 reaches 35-38 m/s);
     ``True`` is production behaviour: in FC ``a_des = min(a_follow, a_cruise)``."""
@@ -47,6 +56,8 @@ class AccController:
         self.follow_law.reset()
         self.a_des_previous_mps2 = 0.0
         self._held_target: Target | None = None
+        self._standstill = False
+        self._moving = False  # a run that starts at rest starts as if the driver resumed
         self._log: dict[str, float | str] = {}
 
     def step(self, observation: Observation) -> float:
@@ -76,6 +87,8 @@ class AccController:
             a_des = self.follow_law.step(state, self.a_des_previous_mps2)
             if self.params.limit_to_set_speed:
                 a_des = min(a_des, a_cruise)
+            if self._holding_at_standstill(observation.v_ego_mps, target.v_lead_mps):
+                a_des = min(a_des, 0.0)
             self._log = {
                 "mode": mode,
                 "d_safe_m": d_safe,
@@ -93,6 +106,19 @@ class AccController:
             }
         self.a_des_previous_mps2 = a_des
         return a_des
+
+    def _holding_at_standstill(self, v_ego_mps: float, v_lead_mps: float) -> bool:
+        """Standstill hold: engaged when stopped behind a standing target, kept until it moves."""
+        p = self.params
+        if not p.standstill_hold:
+            return False
+        if v_ego_mps > p.standstill_release_mps:
+            self._moving = True
+        if v_lead_mps > p.standstill_release_mps:
+            self._standstill = False
+        elif v_ego_mps < p.standstill_speed_mps and self._moving:
+            self._standstill, self._moving = True, False
+        return self._standstill
 
     def _predict_held_target(self, observation: Observation) -> Target | None:
         """Coast the last target at constant acceleration while it is missing (mode hold)."""

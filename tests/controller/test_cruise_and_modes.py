@@ -68,3 +68,14 @@ def test_missing_target_is_coasted_during_hold():
     acc.step(_obs(0.05, None))
     assert acc.log()["mode"] == "follow"
     assert acc.log()["d_safe_m"] == pytest.approx(20.0 + acc.params.spacing.min_spacing_m)
+
+
+def test_standstill_hold_after_stopping_behind_a_standing_target():
+    acc = AccController(LqrFollowLaw(), 0.05)
+    standing = Target(gap_m=4.5, v_lead_mps=0.0)  # dd > 0: the LQR alone would creep forward
+    assert acc.step(_obs(0.0, standing, v=0.0)) > 0.0  # starting from rest: driver resumed
+    acc.step(_obs(0.05, standing, v=2.0))
+    assert acc.step(_obs(0.10, standing, v=0.0)) <= 0.0  # came to a stop: hold
+    assert acc.step(_obs(0.15, standing, v=0.0)) <= 0.0
+    moving = Target(gap_m=4.5, v_lead_mps=1.0)
+    assert acc.step(_obs(0.20, moving, v=0.0)) > 0.0  # the target pulls away: release
