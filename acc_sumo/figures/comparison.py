@@ -3,9 +3,10 @@
 Five panels over one shared time axis, every controller's run overlaid in its own colour:
 (a) speed ``v_ego`` (and the lead's ``v_lead``, dashed), (b) acceleration ``a_ego``, (c) inter
 distance ``gap`` with each run's safe distance ``d_safe`` (dashed), (d) distance error ``dd``,
-(e) the fuzzy-scheduled weights ``Q_d``, ``Q_v``, ``Q_a`` of the ``dynamic`` MPC. Drawn from the
-runs' trace tables alone (README "Outputs"), with ``matplotlib.figure.Figure`` and the Agg
-canvas, so no display and no pyplot state.
+(e) the fuzzy-scheduled weights ``Q_d``, ``Q_v``, ``Q_a`` of the ``dynamic`` MPC; the sixth cell
+of the 3 x 2 grid is the key (colours, line styles). Drawn from the runs' trace tables alone
+(README "Outputs"), with ``matplotlib.figure.Figure`` and the Agg canvas, so no display and no
+pyplot state.
 """
 
 from __future__ import annotations
@@ -75,15 +76,37 @@ def _same_lead(traces: Mapping[str, pd.DataFrame]) -> bool:
 
 
 def _note(axes, text: str) -> None:
-    axes.text(
-        0.5, 0.5, text, transform=axes.transAxes, ha="center", va="center", color="0.4",
-        fontsize=11,
-    )  # fmt: skip
+    axes.text(0.5, 0.5, text, transform=axes.transAxes, ha="center", va="center", color="0.4")
 
 
-def plot_comparison(
-    traces: Mapping[str, pd.DataFrame], path: str | Path, title: str = ""
-) -> Path:
+def _draw_key(key, styles: dict[str, dict], lead_once: bool) -> None:
+    """The sixth grid cell: which colour is which controller, which line is which signal."""
+    key.axis("off")
+    controllers = [
+        key.plot([], [], color=style["color"], linewidth=3.0, label=style["label"])[0]
+        for style in styles.values()
+    ]
+    lead = COMMON_LEAD if lead_once else {"color": "0.2", **REFERENCE_LINE}
+    reference = {"color": "0.2", **REFERENCE_LINE}
+    lines = [
+        key.plot([], [], color="0.2", **EGO_LINE, label="ego: v_ego, a_ego, gap, dd")[0],
+        key.plot([], [], **{**lead, "label": "lead speed v_lead (a)"})[0],
+        key.plot([], [], **reference, label="safe distance d_safe (c), per run")[0],
+    ]
+    if controllers:
+        first = key.legend(
+            handles=controllers,
+            title="controller",
+            loc="upper left",
+            fontsize=11,
+            title_fontsize=11,
+            frameon=False,
+        )
+        key.add_artist(first)
+    key.legend(handles=lines, title="line", loc="lower left", fontsize=10, frameon=False)
+
+
+def plot_comparison(traces: Mapping[str, pd.DataFrame], path: str | Path, title: str = "") -> Path:
     """Paper Fig. 7/8 layout: panels (a)-(e) with every controller's trace overlaid.
 
     ``traces`` maps a controller name to its run's trace table; order sets the legend order.
@@ -93,15 +116,16 @@ def plot_comparison(
     path.parent.mkdir(parents=True, exist_ok=True)
     styles = controller_styles(list(traces))
     figure = Figure(figsize=(12.0, 10.0), layout="constrained")
-    grid = figure.add_gridspec(3, 2, height_ratios=[1.0, 1.0, 0.85])
+    grid = figure.add_gridspec(3, 2)
     speed = figure.add_subplot(grid[0, 0])
     axes = {
         "speed": speed,
         "accel": figure.add_subplot(grid[0, 1], sharex=speed),
         "gap": figure.add_subplot(grid[1, 0], sharex=speed),
         "dd": figure.add_subplot(grid[1, 1], sharex=speed),
-        "weights": figure.add_subplot(grid[2, :], sharex=speed),
+        "weights": figure.add_subplot(grid[2, 0], sharex=speed),
     }
+    key = figure.add_subplot(grid[2, 1])
 
     lead_once = bool(traces) and _same_lead(traces)
     for name, trace in traces.items():
@@ -117,44 +141,30 @@ def plot_comparison(
     if lead_once:
         first = next(iter(traces.values()))
         axes["speed"].plot(first["t_s"], first["v_lead_mps"], **COMMON_LEAD)
+    axes["dd"].axhline(0.0, color="0.5", linewidth=0.8)
 
     weights = traces.get(WEIGHTS_OF)
     if weights is not None and {"Q_d", "Q_v", "Q_a"} <= set(weights.columns):
         for column, style in WEIGHT_STYLE.items():
             axes["weights"].plot(weights["t_s"], weights[column], linewidth=1.6, **style)
-        axes["weights"].legend(loc="upper right", fontsize=9, ncols=3)
+        axes["weights"].legend(loc="best", fontsize=9)
     else:
         _note(axes["weights"], f"no {WEIGHTS_OF} MPC run")
     if not traces:
         for name in ("speed", "accel", "gap", "dd"):
             _note(axes[name], "no successful run")
 
-    # Line-style keys: what the solid and the dashed lines of a panel are.
-    speed_keys = [axes["speed"].plot([], [], color="0.2", **EGO_LINE, label="ego v_ego")[0]]
-    if not lead_once:
-        speed_keys.append(
-            axes["speed"].plot([], [], color="0.2", **REFERENCE_LINE, label="lead v_lead")[0]
-        )
-    axes["speed"].legend(loc="best", fontsize=9)
-    axes["gap"].plot([], [], color="0.2", **EGO_LINE, label="gap")
-    axes["gap"].plot([], [], color="0.2", **REFERENCE_LINE, label="safe distance d_safe")
-    axes["gap"].legend(loc="best", fontsize=9)
-    axes["dd"].axhline(0.0, color="0.5", linewidth=0.8)
-
     for name, ax in axes.items():
         ax.set_title(PANELS[name]["title"], loc="left", fontweight="bold")
         ax.set_ylabel(PANELS[name]["ylabel"])
         ax.grid(True, alpha=0.3)
-        if name != "weights":
-            ax.tick_params(labelbottom=False)
-    axes["weights"].set_xlabel("time t [s]")
-
-    handles = [
-        axes["accel"].plot([], [], color=style["color"], linewidth=2.5, label=style["label"])[0]
-        for style in styles.values()
-    ]
-    if handles:
-        figure.legend(handles=handles, loc="outside upper center", ncols=len(handles))
+    # One time axis: tick labels only on the bottom panel of each column.
+    for name in ("speed", "accel", "gap"):
+        axes[name].tick_params(labelbottom=False)
+    for name in ("dd", "weights"):
+        axes[name].set_xlabel("time t [s]")
+        axes[name].tick_params(labelbottom=True)
+    _draw_key(key, styles, lead_once)
     figure.suptitle(title or "Controllers compared (cf. paper Fig. 7-8)", fontsize=13)
     figure.savefig(path, dpi=DPI, format="png")
     return path

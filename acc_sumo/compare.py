@@ -1,0 +1,399 @@
+"""Run several controllers on several scenarios and compare them (paper Fig. 7-8, Table 3).
+
+Every (scenario, controller) pair is one ordinary run (:func:`acc_sumo.simulation.run_scenario`).
+Output layout under ``out``::
+
+    summary.csv                       long format: scenario, controller, metric, value
+    <scenario>/scenario.toml          copy of the scenario file
+    <scenario>/comparison.csv         one row per metric, one column per controller
+    <scenario>/comparison.md          the same, best value per row in bold
+    <scenario>/comparison.png         paper Fig. 7/8 layout, all controllers overlaid
+    <scenario>/<controller>/trace.parquet, metrics.json    (or error.txt if the run failed)
+
+A run that raises is recorded (its column shows the error, ``error.txt`` holds the traceback)
+and the other runs go on.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import sys
+import traceback
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import NamedTuple
+
+import pandas as pd
+
+from acc_sumo.scenario import Scenario, load_scenario
+from acc_sumo.simulation import SimulationSettings, run_scenario
+
+DECIMALS = 3
+"""Decimals of the numbers in ``comparison.md`` (the best mark compares the shown values)."""
+FAILED_CELL = "*failed*"
+"""Cell of a failed run in ``comparison.md`` (the error is listed under the table)."""
+
+
+class _FallbackInfo(NamedTuple):
+    """Stands in for ``acc_sumo.metrics.MetricInfo`` while that table does not exist."""
+
+    label: str
+    unit: str
+    better: str | None
+
+
+FALLBACK_METRICS: tuple[str, ...] = (
+    "collision",
+    "min_gap_m",
+    "min_ttc_s",
+    "max_accel_mps2",
+    "max_decel_mps2",
+    "max_abs_jerk_mps3",
+    "max_speed_mps",
+    "final_speed_mps",
+)
+"""Rows of the comparison when ``acc_sumo.metrics`` has no ``METRIC_INFO`` (no best mark)."""
+
+
+def metric_info() -> dict:
+    """``acc_sumo.metrics.METRIC_INFO`` (key -> label, unit, better), looked up on each call.
+
+    If the metrics module does not define it, the :data:`FALLBACK_METRICS` with their keys as
+    labels and no ``better``, so no value is marked best.
+    """
+    from acc_sumo import metrics
+
+    info = getattr(metrics, "METRIC_INFO", None)
+    if info:
+        return dict(info)
+    return {key: _FallbackInfo(label=key, unit="", better=None) for key in FALLBACK_METRICS}
+
+
+@dataclass
+class RunOutcome:
+    """One (scenario, controller) run: its metrics, or the error that stopped it."""
+
+    controller: str
+    """Follow law name (``acc-sumo run --controller``)."""
+    directory: Path
+    """``out/<scenario>/<controller>``."""
+    metrics: dict | None = None
+    """``metrics.json`` of the run (``None`` if it failed)."""
+    trace: pd.DataFrame | None = None
+    """The run's trace table (``None`` if it failed)."""
+    error: str | None = None
+    """``"<ExceptionType>: <message>"`` of a failed run."""
+
+    @property
+    def ok(self) -> bool:
+        """Whether the run completed (a collision still counts as completed)."""
+        return self.error is None
+
+
+@dataclass
+class ScenarioComparison:
+    """All controllers on one scenario, and where their comparison was written."""
+
+    name: str
+    """Folder name under ``out`` (the scenario file's stem)."""
+    scenario_file: Path
+    title: str
+    runs: dict[str, RunOutcome] = field(default_factory=dict)
+    """Per controller, in the order asked for."""
+    table: pd.DataFrame | None = None
+    """``comparison.csv`` as a table."""
+    directory: Path | None = None
+
+    @property
+    def csv_path(self) -> Path:
+        return self.directory / "comparison.csv"
+
+    @property
+    def markdown_path(self) -> Path:
+        return self.directory / "comparison.md"
+
+    @property
+    def figure_path(self) -> Path:
+        return self.directory / "comparison.png"
+
+
+@dataclass
+class ComparisonResult:
+    """Every scenario's comparison and the combined summary."""
+
+    out_dir: Path
+    scenarios: dict[str, ScenarioComparison]
+    """By folder name, in the order given."""
+    summary: pd.DataFrame
+    """``summary.csv``: long format, columns scenario, controller, metric, value."""
+
+    @property
+    def summary_path(self) -> Path:
+        return self.out_dir / "summary.csv"
+
+    @property
+    def failures(self) -> list[tuple[str, RunOutcome]]:
+        """``(scenario, run)`` of every failed run."""
+        return [
+            (name, run)
+            for name, comparison in self.scenarios.items()
+            for run in comparison.runs.values()
+            if not run.ok
+        ]
+
+
+def _folder_names(paths: list[Path]) -> list[str]:
+    """The scenario file stems; a repeated stem is prefixed with its folder (``cut_in_x``)."""
+    names: list[str] = []
+    for path in paths:
+        name = path.stem
+        if name in names:
+            name = f"{path.parent.name}_{path.stem}"
+        suffix = 2
+        base = name
+        while name in names:
+            name = f"{base}_{suffix}"
+            suffix += 1
+        names.append(name)
+    return names
+
+
+def _run_one(
+    scenario: Scenario, scenario_file: Path, settings: SimulationSettings, directory: Path
+) -> RunOutcome:
+    """One run written to ``directory``; an exception is caught and recorded."""
+    outcome = RunOutcome(controller=settings.controller, directory=directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    for stale in ("trace.parquet", "metrics.json", "error.txt"):
+        (directory / stale).unlink(missing_ok=True)
+    try:
+        result = run_scenario(scenario, settings)
+    except Exception as error:
+        outcome.error = f"{type(error).__name__}: {error}"
+        (directory / "error.txt").write_text(traceback.format_exc())
+        return outcome
+    outcome.trace = result.trace
+    outcome.metrics = {"scenario_file": str(scenario_file), **result.metrics}
+    result.trace.to_parquet(directory / "trace.parquet", index=False)
+    (directory / "metrics.json").write_text(json.dumps(outcome.metrics, indent=2) + "\n")
+    return outcome
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float) and math.isfinite(float(value))
+
+
+def comparison_table(runs: dict[str, RunOutcome]) -> pd.DataFrame:
+    """One row per metric of ``METRIC_INFO`` that some run reports, one column per controller.
+
+    Columns ``metric``, ``label``, ``unit``, then each controller: its value (``None`` when the
+    run does not report it) or, for a failed run, ``failed: <error>`` in every row.
+    """
+    info = metric_info()
+    reported = {key for run in runs.values() if run.ok for key in run.metrics}
+    keys = [key for key in info if key in reported] if reported else list(info)
+    rows = []
+    for key in keys:
+        row = {"metric": key, "label": info[key].label, "unit": info[key].unit}
+        for name, run in runs.items():
+            row[name] = run.metrics.get(key) if run.ok else f"failed: {run.error}"
+        rows.append(row)
+    return pd.DataFrame(rows, columns=["metric", "label", "unit", *runs])
+
+
+def best_controllers(values: dict[str, object], better: str | None) -> set[str]:
+    """The controllers whose shown value is best (``better``: ``lower``/``higher``).
+
+    Only finite numbers take part (booleans as 0/1). Nothing is marked without a direction, with
+    fewer than two numbers, or when all of them are equal (no controller stands out).
+    """
+    if better not in ("lower", "higher"):
+        return set()
+    numbers = {name: round(float(v), DECIMALS) for name, v in values.items() if _is_number(v)}
+    if len(numbers) < 2 or len(set(numbers.values())) == 1:
+        return set()
+    best = min(numbers.values()) if better == "lower" else max(numbers.values())
+    return {name for name, value in numbers.items() if value == best}
+
+
+def _format(value: object) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "n/a"
+    if value == "":
+        return ""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.{DECIMALS}f}"
+    return str(value).replace("|", "\\|").replace("\n", " ")
+
+
+def comparison_markdown(comparison: ScenarioComparison, table: pd.DataFrame) -> str:
+    """``comparison.md``: the table with the best value of each row in bold."""
+    info = metric_info()
+    controllers = list(comparison.runs)
+    marking = (
+        "**Bold**: the best value of the row (`better`: which direction is better)."
+        if not any(isinstance(item, _FallbackInfo) for item in info.values())
+        else "No best values marked (`acc_sumo.metrics.METRIC_INFO` is not available)."
+    )
+    lines = [
+        f"# {comparison.title}",
+        "",
+        f"Scenario file: `{comparison.scenario_file}`. {marking}",
+        "",
+        "| metric | label | unit | better | " + " | ".join(controllers) + " |",
+        "|---|---|---|---|" + "---:|" * len(controllers),
+    ]
+    for record in table.to_dict("records"):
+        better = getattr(info.get(record["metric"]), "better", None)
+        values = {name: record[name] for name in controllers if comparison.runs[name].ok}
+        best = best_controllers(values, better)
+        cells = [
+            FAILED_CELL
+            if not comparison.runs[name].ok
+            else f"**{_format(record[name])}**"
+            if name in best
+            else _format(record[name])
+            for name in controllers
+        ]
+        lines.append(
+            f"| `{record['metric']}` | {_format(record['label'])} | {_format(record['unit'])} | "
+            f"{better or ''} | " + " | ".join(cells) + " |"
+        )
+    failed = [run for run in comparison.runs.values() if not run.ok]
+    if failed:
+        lines += ["", "Failed runs:", ""]
+        lines += [
+            f"- `{run.controller}`: {_format(run.error)} (traceback: "
+            f"`{run.directory / 'error.txt'}`)"
+            for run in failed
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def _summary_row(scenario: str, controller: str, metric: str, value: object) -> dict:
+    return {"scenario": scenario, "controller": controller, "metric": metric, "value": value}
+
+
+def _summary_rows(comparison: ScenarioComparison, table: pd.DataFrame) -> list[dict]:
+    rows = []
+    for name, run in comparison.runs.items():
+        if not run.ok:
+            rows.append(_summary_row(comparison.name, name, "error", run.error))
+            continue
+        rows += [
+            _summary_row(comparison.name, name, record["metric"], record[name])
+            for record in table.to_dict("records")
+        ]
+    return rows
+
+
+def compare(
+    scenario_paths: list[Path],
+    controllers: list[str],
+    out_dir: Path,
+    settings: SimulationSettings | None = None,
+    *,
+    progress: bool = True,
+    **overrides: object,
+) -> ComparisonResult:
+    """Run every (scenario, controller) pair in turn and write the comparison (module docstring).
+
+    ``settings`` (default: :class:`SimulationSettings()`) with ``overrides`` (any of its fields
+    but ``controller``, e.g. ``sensors="ideal"``, ``solver="osqp"``) apply to every run; the
+    controller is each of ``controllers`` in turn. A tqdm bar over the pairs goes to stderr when
+    ``progress``. All scenario files are loaded first, so a malformed one raises
+    :class:`~acc_sumo.scenario.ScenarioError` before any simulation time is spent. An exception
+    inside a run is recorded in its :class:`RunOutcome` and never stops the others.
+    """
+    from acc_sumo.figures.comparison import plot_comparison
+
+    if "controller" in overrides:
+        raise TypeError("compare() takes the controllers as a list, not a 'controller' override")
+    settings = replace(settings or SimulationSettings(), **overrides)
+    out_dir = Path(out_dir)
+    paths = [Path(p) for p in scenario_paths]
+    controllers = list(dict.fromkeys(controllers))
+    scenarios = [load_scenario(path) for path in paths]
+    comparisons = {
+        name: ScenarioComparison(name, path, scenario.title, directory=out_dir / name)
+        for name, path, scenario in zip(_folder_names(paths), paths, scenarios, strict=True)
+    }
+    pairs = [
+        (comparison, scenario, controller)
+        for comparison, scenario in zip(comparisons.values(), scenarios, strict=True)
+        for controller in controllers
+    ]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(pairs), unit="run", desc="compare", file=sys.stderr, disable=None)
+    try:
+        for comparison, scenario, controller in pairs:
+            if bar is not None:
+                bar.set_postfix_str(f"{comparison.name} / {controller}")
+            comparison.runs[controller] = _run_one(
+                scenario,
+                comparison.scenario_file,
+                replace(settings, controller=controller),
+                comparison.directory / controller,
+            )
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+
+    summary_rows: list[dict] = []
+    for comparison in comparisons.values():
+        comparison.directory.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(comparison.scenario_file, comparison.directory / "scenario.toml")
+        table = comparison_table(comparison.runs)
+        comparison.table = table
+        table.to_csv(comparison.csv_path, index=False)
+        comparison.markdown_path.write_text(comparison_markdown(comparison, table))
+        summary_rows += _summary_rows(comparison, table)
+    summary = pd.DataFrame(summary_rows, columns=["scenario", "controller", "metric", "value"])
+    out_dir.mkdir(parents=True, exist_ok=True)
+    summary.to_csv(out_dir / "summary.csv", index=False)
+    # Figures last: every table is on disk before any drawing could fail.
+    for comparison in comparisons.values():
+        traces = {name: run.trace for name, run in comparison.runs.items() if run.ok}
+        plot_comparison(traces, comparison.figure_path, comparison.title)
+    return ComparisonResult(out_dir=out_dir, scenarios=comparisons, summary=summary)
+
+
+def compare_main(
+    scenarios: list[Path],
+    controllers: list[str],
+    out: Path,
+    sensors: str = "fusion",
+    solver: str | None = None,
+    progress: bool = True,
+) -> int:
+    """Command-line front end of :func:`compare`: prints what was written.
+
+    Returns 0, or 1 if any run failed (the others' results are written all the same).
+    """
+    result = compare(
+        scenarios, controllers, Path(out), sensors=sensors, solver=solver, progress=progress
+    )
+    for comparison in result.scenarios.values():
+        print(f"{comparison.name}: {comparison.title}")
+        for name, run in comparison.runs.items():
+            where = run.directory / ("trace.parquet" if run.ok else "error.txt")
+            print(f"  {name:<10} {'ok' if run.ok else 'FAILED: ' + run.error}  ({where})")
+        print(
+            f"  wrote {comparison.csv_path}, {comparison.markdown_path.name} and "
+            f"{comparison.figure_path.name}"
+        )
+    print(f"wrote {result.summary_path}")
+    failures = result.failures
+    if failures:
+        print(f"{len(failures)} run(s) failed", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,213 @@
+"""Controller comparison: files where promised, best values marked, failures isolated."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from shipped_runs import SCENARIOS
+
+import acc_sumo.controller as controller_module
+import acc_sumo.metrics as metrics_module
+from acc_sumo.compare import (
+    FAILED_CELL,
+    RunOutcome,
+    ScenarioComparison,
+    best_controllers,
+    compare,
+    compare_main,
+    comparison_markdown,
+    comparison_table,
+)
+from acc_sumo.figures.comparison import plot_comparison
+from acc_sumo.simulation import SimulationSettings
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+CUT_IN = SCENARIOS / "cut_in/paper_fig7.toml"
+DURATION_S = 11.0
+"""The cut-in trimmed to 11 s: the car cuts in at 7 s and the minimum gap falls near 9 s."""
+CONTROLLERS = ["lqr", "exploding", "bogus", "dynamic"]
+"""Two real runs around two failures: one raising inside the SUMO run, one unknown name."""
+
+
+class ExplodingLaw:
+    """A follow law that raises at its first follow-mode step (SUMO is running by then)."""
+
+    name = "exploding"
+
+    def reset(self) -> None:
+        pass
+
+    def step(self, state, a_des_previous_mps2: float) -> float:
+        raise RuntimeError("boom in follow mode")
+
+    def log(self) -> dict:
+        return {}
+
+
+def _short_cut_in(folder: Path) -> Path:
+    text = CUT_IN.read_text()
+    assert "duration_s = 20.0" in text
+    path = folder / "cut_in_short.toml"
+    path.write_text(text.replace("duration_s = 20.0", f"duration_s = {DURATION_S}"))
+    return path
+
+
+@pytest.fixture(scope="module")
+def compared(tmp_path_factory: pytest.TempPathFactory, network_cache: Path):
+    folder = tmp_path_factory.mktemp("compare")
+    scenario = _short_cut_in(folder)
+    settings = SimulationSettings(network_cache_dir=network_cache)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setitem(controller_module.FOLLOW_LAWS, "exploding", lambda p, o: ExplodingLaw())
+        result = compare(
+            [scenario], CONTROLLERS, folder / "out", settings, progress=False, sensors="ideal"
+        )
+    return result, folder / "out" / scenario.stem
+
+
+def _markdown_rows(text: str) -> tuple[list[str], dict[str, list[str]]]:
+    """Header cells and, per metric key, the cells of a ``comparison.md`` table."""
+    table = [line for line in text.splitlines() if line.startswith("|")]
+    header = [cell.strip() for cell in table[0].strip("|").split("|")]
+    rows = {}
+    for line in table[2:]:
+        cells = [cell.strip() for cell in line.strip("|").split("|")]
+        rows[cells[0].strip("`")] = cells
+    return header, rows
+
+
+def test_files_are_written_where_promised(compared):
+    result, folder = compared
+    for name in ("comparison.csv", "comparison.md", "comparison.png", "scenario.toml"):
+        assert (folder / name).is_file(), name
+    for name in ("lqr", "dynamic"):
+        assert (folder / name / "trace.parquet").is_file()
+        metrics = json.loads((folder / name / "metrics.json").read_text())
+        assert metrics["controller"] == name and metrics["sensors"] == "ideal"
+        trace = pd.read_parquet(folder / name / "trace.parquet")
+        assert trace["t_s"].iloc[-1] == pytest.approx(DURATION_S)
+    for name in ("exploding", "bogus"):
+        assert not (folder / name / "trace.parquet").exists()
+        assert "Traceback" in (folder / name / "error.txt").read_text()
+    assert result.summary_path == folder.parent / "summary.csv"
+    assert result.summary_path.is_file()
+
+
+def test_a_failing_run_is_recorded_and_the_others_complete(compared):
+    result, _ = compared
+    runs = result.scenarios["cut_in_short"].runs
+    assert list(runs) == CONTROLLERS
+    assert runs["lqr"].ok and runs["dynamic"].ok
+    assert runs["exploding"].error == "RuntimeError: boom in follow mode"
+    assert runs["bogus"].error.startswith("KeyError: ")
+    assert {run.controller for _, run in result.failures} == {"exploding", "bogus"}
+    # The run after the failures saw the cut-in: SUMO was closed cleanly after the exception.
+    assert runs["dynamic"].metrics["min_gap_m"] < 20.0
+
+
+def test_csv_has_one_column_per_controller(compared):
+    result, folder = compared
+    table = pd.read_csv(folder / "comparison.csv")
+    assert list(table.columns) == ["metric", "label", "unit", *CONTROLLERS]
+    assert table["metric"].is_unique
+    info = getattr(metrics_module, "METRIC_INFO", None)
+    if info:
+        assert list(table["metric"]) == [key for key in info if key in set(table["metric"])]
+    row = table.set_index("metric").loc["min_gap_m"]
+    lqr = result.scenarios["cut_in_short"].runs["lqr"].metrics["min_gap_m"]
+    assert float(row["lqr"]) == pytest.approx(lqr)
+    assert row["exploding"] == "failed: RuntimeError: boom in follow mode"
+
+
+def test_markdown_marks_the_best_min_gap_in_the_right_column(compared):
+    if not getattr(metrics_module, "METRIC_INFO", None):
+        pytest.skip("acc_sumo.metrics has no METRIC_INFO: nothing is marked")
+    _, folder = compared
+    gaps = {
+        name: json.loads((folder / name / "metrics.json").read_text())["min_gap_m"]
+        for name in ("lqr", "dynamic")
+    }
+    better = metrics_module.METRIC_INFO["min_gap_m"].better
+    pick = max if better == "higher" else min
+    best = pick(gaps, key=gaps.get)
+    header, rows = _markdown_rows((folder / "comparison.md").read_text())
+    cells = dict(zip(header, rows["min_gap_m"], strict=True))
+    assert cells[best] == f"**{gaps[best]:.3f}**"
+    for name in set(gaps) - {best}:
+        assert cells[name] == f"{gaps[name]:.3f}", name
+    assert cells["exploding"] == cells["bogus"] == FAILED_CELL
+    assert "boom in follow mode" in (folder / "comparison.md").read_text()
+
+
+def test_summary_is_long_format(compared):
+    result, _ = compared
+    summary = pd.read_csv(result.summary_path)
+    assert list(summary.columns) == ["scenario", "controller", "metric", "value"]
+    lqr = summary[(summary["controller"] == "lqr") & (summary["metric"] == "min_gap_m")]
+    assert len(lqr) == 1 and lqr["scenario"].iloc[0] == "cut_in_short"
+    errors = summary[summary["metric"] == "error"]
+    assert set(errors["controller"]) == {"exploding", "bogus"}
+
+
+def test_comparison_png_is_a_real_png(compared):
+    _, folder = compared
+    data = (folder / "comparison.png").read_bytes()
+    assert data[:8] == PNG_SIGNATURE
+    width = int.from_bytes(data[16:20], "big")
+    height = int.from_bytes(data[20:24], "big")
+    assert width >= 1000 and height >= 800, (width, height)
+    assert len(data) > 50_000
+
+
+def test_figure_without_dynamic_run_or_without_any_run(compared, tmp_path):
+    result, _ = compared
+    lqr = result.scenarios["cut_in_short"].runs["lqr"].trace
+    for traces, name in (({"lqr": lqr, "other": lqr}, "no_dynamic.png"), ({}, "empty.png")):
+        path = plot_comparison(traces, tmp_path / "nested" / name, "title")
+        assert path.read_bytes()[:8] == PNG_SIGNATURE
+
+
+@pytest.mark.parametrize(
+    ("values", "better", "expected"),
+    [
+        ({"a": 1.0, "b": 2.0}, "higher", {"b"}),
+        ({"a": 1.0, "b": 2.0}, "lower", {"a"}),
+        ({"a": 1.0, "b": 1.0, "c": 3.0}, "lower", {"a", "b"}),
+        ({"a": 1.0, "b": 1.0}, "lower", set()),
+        ({"a": 1.0, "b": None}, "lower", set()),
+        ({"a": 1.0, "b": 2.0}, None, set()),
+        ({"a": False, "b": True}, "lower", {"a"}),
+    ],
+    ids=["higher", "lower", "tie", "all-equal", "one-number", "no-direction", "bool"],
+)
+def test_best_controllers(values, better, expected):
+    assert best_controllers(values, better) == expected
+
+
+def test_without_metric_info_nothing_is_marked(monkeypatch, tmp_path):
+    monkeypatch.delattr(metrics_module, "METRIC_INFO", raising=False)
+    runs = {
+        name: RunOutcome(name, tmp_path, metrics={"min_gap_m": gap, "collision": False})
+        for name, gap in (("lqr", 7.0), ("dynamic", 10.0))
+    }
+    table = comparison_table(runs)
+    assert list(table["metric"]) == ["collision", "min_gap_m"]
+    comparison = ScenarioComparison("s", tmp_path / "s.toml", "title", runs, directory=tmp_path)
+    assert "**" not in comparison_markdown(comparison, table)
+
+
+def test_compare_main_exit_codes(tmp_path, capsys):
+    scenario = _short_cut_in(tmp_path)
+    assert compare_main([scenario], ["bogus"], tmp_path / "bad", progress=False) == 1
+    assert compare_main([scenario], ["lqr"], tmp_path / "good", "ideal", progress=False) == 0
+    printed = capsys.readouterr().out
+    assert str(tmp_path / "good" / "summary.csv") in printed
+    assert (tmp_path / "good" / "cut_in_short" / "comparison.md").is_file()
+
+
+def test_controller_is_not_an_override(tmp_path):
+    with pytest.raises(TypeError, match="controller"):
+        compare([CUT_IN], ["lqr"], tmp_path, controller="lqr", progress=False)
