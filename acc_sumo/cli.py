@@ -154,6 +154,38 @@ def _command_fusion_figure(args: argparse.Namespace) -> int:
     return 0
 
 
+def _command_compare(args: argparse.Namespace) -> int:
+    from acc_sumo.compare import compare_main
+
+    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    unknown = sorted(set(controllers) - set(FOLLOW_LAWS))
+    if unknown or not controllers:
+        raise UserInputError(
+            f"--controllers: unknown {', '.join(unknown) or '(none given)'}; "
+            f"choose from {', '.join(sorted(FOLLOW_LAWS))}"
+        )
+    for path in args.scenarios:
+        load_scenario(path)  # every file checked before any simulation time is spent
+    out = _prepare_out_dir(Path(args.out))
+    return compare_main(
+        [Path(p) for p in args.scenarios],
+        controllers,
+        out,
+        sensors=args.sensors,
+        solver=args.solver,
+        progress=not args.quiet,
+    )
+
+
+def _command_paper(args: argparse.Namespace) -> int:
+    from acc_sumo.paper import run_paper
+
+    out = _prepare_out_dir(Path(args.out))
+    report = run_paper(out, progress=not args.quiet)
+    print(f"wrote {report} and the figures beside it")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``acc-sumo`` argument parser (one sub-command per job)."""
     parser = argparse.ArgumentParser(
@@ -259,6 +291,48 @@ def build_parser() -> argparse.ArgumentParser:
         help="output folder (default: %(default)s)",
     )
     fusion.set_defaults(handler=_command_fusion_figure)
+
+    comparison = commands.add_parser(
+        "compare",
+        help="run several controllers on scenarios; tables and paper-layout figures",
+        description="Run every (scenario, controller) pair and write, per scenario, each "
+        "trace, comparison.csv / comparison.md (one row per metric, one column per controller, "
+        "the best value marked) and comparison.png in the paper's layout (speed, acceleration, "
+        "inter distance with safe distance, distance error, dynamic weights).",
+    )
+    comparison.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario files")
+    comparison.add_argument(
+        "--controllers",
+        default="lqr,constant,dynamic",
+        help="comma-separated controllers (default: %(default)s)",
+    )
+    comparison.add_argument(
+        "--sensors", choices=SENSORS, default="fusion", help="perception (default: %(default)s)"
+    )
+    comparison.add_argument(
+        "--solver", choices=SOLVERS, default=None, help="QP back-end of the MPC controllers"
+    )
+    comparison.add_argument(
+        "--out",
+        metavar="DIR",
+        default="results/compare",
+        help="output folder (default: %(default)s)",
+    )
+    comparison.add_argument("--quiet", action="store_true", help="no progress bar")
+    comparison.set_defaults(handler=_command_compare)
+
+    paper = commands.add_parser(
+        "paper",
+        help="regenerate every figure and table of the paper, and REPORT.md",
+        description="Run the paper's cases (Fig. 3-4, 7, 8, 10-11, 12, 13 and Table 3) and "
+        "write their figures, comparison tables and a REPORT.md that sets our numbers beside "
+        "the paper's and judges each of its claims.",
+    )
+    paper.add_argument(
+        "--out", metavar="DIR", default="results/paper", help="output folder (default: %(default)s)"
+    )
+    paper.add_argument("--quiet", action="store_true", help="no progress bar")
+    paper.set_defaults(handler=_command_paper)
     return parser
 
 

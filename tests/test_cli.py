@@ -160,3 +160,16 @@ def test_fuzzy_figures_command_writes_both_pngs(tmp_path, capsys):
     assert main(["fuzzy-figures", "--out", str(tmp_path)]) == 0
     for name in ("fuzzy_membership.png", "fuzzy_surfaces.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_compare_rejects_an_unknown_controller(capsys):
+    code = main(
+        [
+            "compare",
+            str(SCENARIOS / "cut_in/paper_fig7.toml"),
+            "--controllers",
+            "lqr,pid",
+            "--quiet",
+        ]
+    )
+    assert code == 2 and "pid" in capsys.readouterr().err
