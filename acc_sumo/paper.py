@@ -138,7 +138,7 @@ def claims(fig7: dict, fig8: dict, table3: dict, fig12: dict, fusion: dict) -> l
             "Table 3",
             "dynamic MPC has the lowest maximum jerk",
             winner == "dynamic",
-            f"max |jerk|: {text} m/s^3",
+            f"max abs jerk: {text} m/s^3",
         )
     )
     winner, text = _ranked(table3, "average_abs_jerk_mps3", min)
@@ -147,7 +147,7 @@ def claims(fig7: dict, fig8: dict, table3: dict, fig12: dict, fusion: dict) -> l
             "Table 3",
             "dynamic MPC has the lowest average jerk",
             winner == "dynamic",
-            f"mean |jerk|: {text} m/s^3",
+            f"mean abs jerk: {text} m/s^3",
         )
     )
     winner, text = _ranked(table3, "min_gap_m", max)
