@@ -63,10 +63,16 @@ class SimulationSettings:
     """Lower controller gains, SPEC section 7."""
     network_cache_dir: Path | None = None
     """Where built road networks are cached (default: ``~/.cache/acc-sumo/networks``)."""
+    timeout_s: float | None = None
+    """Wall-clock limit of one run; beyond it the run stops with :class:`RunTimeout`."""
 
     def __post_init__(self) -> None:
         if self.sensors not in SENSORS:
             raise ValueError(f"unknown sensors {self.sensors!r}; choose one of {SENSORS}")
+
+
+class RunTimeout(RuntimeError):
+    """A run exceeded its wall-clock limit (``SimulationSettings.timeout_s``)."""
 
 
 @dataclass
@@ -142,6 +148,12 @@ def run_scenario(
                 break
             if k == n_steps:
                 break
+            if settings.timeout_s is not None and (
+                time.perf_counter() - wall_start > settings.timeout_s
+            ):
+                raise RunTimeout(
+                    f"run exceeded its {settings.timeout_s:g} s limit at t = {truth.t_s:g} s"
+                )
             ego = plant.step(command, step_s)
             truth = traffic.step(ego.x_m, ego.v_mps)
 

@@ -108,3 +108,27 @@ def test_approach_settles_behind_the_slower_car():
     trace = shipped_run("approach/paper_fig8.toml").trace
     assert trace["v_ego_mps"].iloc[-1] == pytest.approx(25.0, abs=0.5)
     assert (trace["mode"] == "follow").all()
+
+
+def test_a_run_over_its_wall_clock_limit_stops_with_run_timeout():
+    from acc_sumo.simulation import RunTimeout
+
+    scenario = parse_scenario(
+        {"title": "long", "duration_s": 600.0, "ego": {"speed_mps": 0.0, "set_speed_mps": 1.0}}
+    )
+    with pytest.raises(RunTimeout, match="limit"):
+        run_scenario(scenario, SimulationSettings(sensors="ideal", timeout_s=0.5))
+    # libsumo was closed: the next run starts normally
+    assert (
+        run_scenario(
+            parse_scenario(
+                {
+                    "title": "short",
+                    "duration_s": 1.0,
+                    "ego": {"speed_mps": 0.0, "set_speed_mps": 1.0},
+                }
+            ),
+            SimulationSettings(sensors="ideal"),
+        ).metrics["ended_by"]
+        == "duration"
+    )
