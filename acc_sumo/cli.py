@@ -186,6 +186,36 @@ def _command_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _command_batch(args: argparse.Namespace) -> int:
+    from acc_sumo.batch import BatchError, batch_main
+
+    if args.workers is not None and args.workers < 1:
+        raise UserInputError(f"--workers must be at least 1, got {args.workers}")
+    out = _prepare_out_dir(Path(args.out))
+    try:
+        return batch_main(
+            Path(args.sweep),
+            out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            retry_failed=args.retry_failed,
+            traces=args.traces,
+            progress=not args.quiet,
+        )
+    except BatchError as error:
+        raise UserInputError(str(error)) from None
+
+
+def _command_summarize(args: argparse.Namespace) -> int:
+    from acc_sumo.batch import BatchError, summarize_main
+
+    try:
+        return summarize_main(Path(args.out))
+    except BatchError as error:
+        raise UserInputError(str(error)) from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``acc-sumo`` argument parser (one sub-command per job)."""
     parser = argparse.ArgumentParser(
@@ -333,6 +363,54 @@ def build_parser() -> argparse.ArgumentParser:
     )
     paper.add_argument("--quiet", action="store_true", help="no progress bar")
     paper.set_defaults(handler=_command_paper)
+
+    batch = commands.add_parser(
+        "batch",
+        help="run a sweep file's (sample, controller) runs on local processes or a Dask cluster",
+        description="Expand a sweep file (a base scenario, grid and random parameters, "
+        "controllers, samples) and run every (sample, controller) pair: on a local process "
+        "pool by default, or on a running Dask cluster with --scheduler. Each finished run is "
+        "saved at once (DIR/runs/<key>.json), so a killed batch loses at most the runs in "
+        "flight; --resume continues it. Writes DIR/results.parquet (a row per run), "
+        "DIR/summary.csv/.md and figures.",
+    )
+    batch.add_argument("sweep", help="sweep TOML file, e.g. scenarios/sweeps/cut_in.toml")
+    batch.add_argument("--out", metavar="DIR", required=True, help="output folder")
+    batch.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: one per core)"
+    )
+    batch.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="run on a Dask cluster, e.g. tcp://scheduler:8786 (needs "
+        "pip install 'acc-sumo[dask]' on every worker)",
+    )
+    batch.add_argument(
+        "--resume", action="store_true", help="skip runs already saved in DIR (any status)"
+    )
+    batch.add_argument(
+        "--retry-failed",
+        action="store_true",
+        help="with --resume: run failed and timed-out runs again",
+    )
+    batch.add_argument(
+        "--traces",
+        action="store_true",
+        help="also save every run's trace as DIR/traces/<key>.parquet",
+    )
+    batch.add_argument("--quiet", action="store_true", help="no progress bar")
+    batch.set_defaults(handler=_command_batch)
+
+    summarize = commands.add_parser(
+        "summarize",
+        help="per-controller summary and figures of a batch folder",
+        description="Rebuild DIR/results.parquet from the saved runs and write the "
+        "per-controller summary (collision rate, percentiles of minimum gap and TTC, comfort, "
+        "energy) as DIR/summary.csv/.md with distribution figures.",
+    )
+    summarize.add_argument("out", metavar="DIR", help="a folder written by acc-sumo batch")
+    summarize.set_defaults(handler=_command_summarize)
     return parser
 
 

@@ -9,7 +9,8 @@ from acc_sumo.simulation import RunResult, SimulationSettings, run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
-SHIPPED = sorted(SCENARIOS.glob("*/*.toml"))
+SHIPPED = sorted(p for p in SCENARIOS.glob("*/*.toml") if p.parent.name != "sweeps")
+"""Every shipped scenario file (sweep files live in ``scenarios/sweeps/``)."""
 
 _runs: dict[tuple[str, str, str], RunResult] = {}
 
