@@ -173,3 +173,20 @@ def test_compare_rejects_an_unknown_controller(capsys):
         ]
     )
     assert code == 2 and "pid" in capsys.readouterr().err
+
+
+def test_batch_bad_sweep_file_is_one_line(tmp_path, capsys):
+    sweep = tmp_path / "bad.toml"
+    sweep.write_text('title = "x"\nscenario = "nope.toml"\ncontrollers = ["lqr"]\n')
+    code = main(["batch", str(sweep), "--out", str(tmp_path / "out"), "--quiet"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and "bad.toml" in err and "scenario" in err
+
+
+def test_batch_refuses_a_used_folder_without_resume(tmp_path, capsys):
+    (tmp_path / "out" / "runs").mkdir(parents=True)
+    (tmp_path / "out" / "runs" / "0123456789abcdef.json").write_text("{}")
+    code = main(
+        ["batch", str(SCENARIOS / "sweeps/cut_in.toml"), "--out", str(tmp_path / "out"), "--quiet"]
+    )
+    assert code == 2 and "--resume" in capsys.readouterr().err
