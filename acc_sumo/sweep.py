@@ -41,7 +41,6 @@ import difflib
 import hashlib
 import itertools
 import json
-import math
 import os
 import re
 import tomllib
@@ -53,7 +52,7 @@ from typing import Any
 import numpy as np
 
 from acc_sumo.controller import FOLLOW_LAWS
-from acc_sumo.scenario import ScenarioError, load_scenario, parse_scenario
+from acc_sumo.scenario import ScenarioError, _describe, _Parser, load_scenario, parse_scenario
 from acc_sumo.simulation import SENSORS
 
 __all__ = ["DISTRIBUTIONS", "RunSpec", "Sweep", "apply_override", "load_sweep"]
@@ -249,22 +248,6 @@ def _run_key(data: dict[str, Any], controller: str, sensors: str, timeout_s: flo
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:KEY_LENGTH]
 
 
-def _describe(value: Any) -> str:
-    if isinstance(value, bool):
-        return f"boolean {'true' if value else 'false'}"
-    if isinstance(value, int):
-        return f"integer {value}"
-    if isinstance(value, float):
-        return f"number {value!r}"
-    if isinstance(value, str):
-        return f"string {value!r}"
-    if isinstance(value, dict):
-        return "a table"
-    if isinstance(value, list):
-        return f"an array of {len(value)} item{'' if len(value) == 1 else 's'}"
-    return type(value).__name__
-
-
 def _value_text(value: Any) -> str:
     """A drawn or listed value, short enough for an error message."""
     if isinstance(value, float):
@@ -278,35 +261,9 @@ def _close(name: str, choices: Any) -> str:
     return f"; did you mean '{close[0]}'?" if close else ""
 
 
-class _SweepReader:
-    """Reads one sweep file; every error names that file."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-
-    def error(self, key: str, message: str) -> ScenarioError:
-        return ScenarioError(self.path, key, message)
-
-    # -- scalars ---------------------------------------------------------------------------
-
-    def text(self, value: Any, key: str) -> str:
-        if not isinstance(value, str):
-            raise self.error(key, f"expected a string, got {_describe(value)}")
-        if not value.strip():
-            raise self.error(key, "must not be empty")
-        return value
-
-    def integer(self, value: Any, key: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(key, f"expected a whole number (integer), got {_describe(value)}")
-        return value
-
-    def number(self, value: Any, key: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.error(key, f"expected a number, got {_describe(value)}")
-        if not math.isfinite(value):
-            raise self.error(key, f"expected a finite number, got {value!r}")
-        return float(value)
+class _SweepReader(_Parser):
+    """Reads one sweep file; every error names that file. The scalar readers (``text``,
+    ``integer``, ``number``, ``seed``) and their messages are the scenario parser's."""
 
     def controllers(self, value: Any, key: str) -> tuple[str, ...]:
         if not isinstance(value, list):
@@ -345,12 +302,6 @@ class _SweepReader:
         if n < 1:
             raise self.error(key, f"must be at least 1, got {n}")
         return n
-
-    def seed(self, value: Any, key: str) -> int:
-        seed = self.integer(value, key)
-        if seed < 0:
-            raise self.error(key, f"must not be negative, got {seed}")
-        return seed
 
     def timeout(self, value: Any, key: str) -> float:
         t = self.number(value, key)
