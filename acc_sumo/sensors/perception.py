@@ -117,40 +117,26 @@ class FusedPerception:
         """New random streams (seeded) and empty chains."""
         rng = np.random.default_rng(self.seed)
         radar, camera = radar_for_weather(self.settings), camera_for_weather(self.settings)
-        gates = {"long_gate_m": self.settings.long_gate_m, "lat_gate_m": self.settings.lat_gate_m}
-        self.radar = _SensorChain(
-            RadarModel(radar, np.random.default_rng(rng.integers(2**63))),
-            TrackPreprocessor(
-                "radar",
-                PreprocessParams(
-                    period_s=radar.period_s,
-                    mount_x_m=radar.mount_x_m,
-                    mount_y_m=radar.mount_y_m,
-                    drop_empty=True,
-                    **gates,
-                ),
-            ),
-            radar.period_s,
-            radar.latency_s,
-        )
-        self.camera = _SensorChain(
-            CameraModel(camera, np.random.default_rng(rng.integers(2**63))),
-            TrackPreprocessor(
-                "camera",
-                PreprocessParams(
-                    period_s=camera.period_s,
-                    mount_x_m=camera.mount_x_m,
-                    mount_y_m=camera.mount_y_m,
-                    drop_empty=False,
-                    **gates,
-                ),
-            ),
-            camera.period_s,
-            camera.latency_s,
-        )
+        self.radar = self._chain("radar", RadarModel, radar, rng, drop_empty=True)
+        self.camera = self._chain("camera", CameraModel, camera, rng, drop_empty=False)
         self.fusion = DecisionFusion(FusionParams())
         self.target: Target | None = None
         self.v_ego_mps = 0.0
+
+    def _chain(self, name, model_class, sensor, rng, drop_empty: bool) -> _SensorChain:
+        """A sensor model with its own random stream, and its preprocessing chain."""
+        params = PreprocessParams(
+            period_s=sensor.period_s,
+            mount_x_m=sensor.mount_x_m,
+            mount_y_m=sensor.mount_y_m,
+            drop_empty=drop_empty,
+            long_gate_m=self.settings.long_gate_m,
+            lat_gate_m=self.settings.lat_gate_m,
+        )
+        model = model_class(sensor, np.random.default_rng(rng.integers(2**63)))
+        return _SensorChain(
+            model, TrackPreprocessor(name, params), sensor.period_s, sensor.latency_s
+        )
 
     def observe(self, truth: TrafficTruth, x_ego_m: float, v_ego_mps: float) -> Target | None:
         """Sense, preprocess and fuse; the ACC target of this control step."""
