@@ -181,7 +181,12 @@ def _command_paper(args: argparse.Namespace) -> int:
     from acc_sumo.paper import run_paper
 
     out = _prepare_out_dir(Path(args.out))
-    report = run_paper(out, progress=not args.quiet)
+    try:
+        report = run_paper(
+            out, progress=not args.quiet, scenarios=Path(args.scenarios) if args.scenarios else None
+        )
+    except FileNotFoundError as error:
+        raise UserInputError(str(error)) from None
     print(f"wrote {report} and the figures beside it")
     return 0
 
@@ -360,6 +365,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     paper.add_argument(
         "--out", metavar="DIR", default="results/paper", help="output folder (default: %(default)s)"
+    )
+    paper.add_argument(
+        "--scenarios",
+        metavar="DIR",
+        default=None,
+        help="folder of the project's scenario files (default: ./scenarios)",
     )
     paper.add_argument("--quiet", action="store_true", help="no progress bar")
     paper.set_defaults(handler=_command_paper)

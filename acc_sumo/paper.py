@@ -23,8 +23,28 @@ from acc_sumo.metrics import PAPER_TABLE3_KEYS
 from acc_sumo.scenario import load_scenario
 from acc_sumo.simulation import SimulationSettings, run_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
-SCENARIOS = ROOT / "scenarios"
+SOURCE_ROOT = Path(__file__).resolve().parents[1]
+"""The checkout this module lives in (an editable install); site-packages otherwise."""
+
+
+def scenario_dir(explicit: Path | None = None) -> Path:
+    """Where the paper's scenario files are: ``explicit``, ``./scenarios`` (the project folder,
+    where the README runs the command), or the checkout of an editable install."""
+    candidates = (
+        [explicit]
+        if explicit is not None
+        else [Path.cwd() / "scenarios", SOURCE_ROOT / "scenarios"]
+    )
+    for candidate in candidates:
+        if (candidate / "cut_in" / "paper_fig7.toml").exists():
+            return candidate
+    raise FileNotFoundError(
+        "the paper's scenario files were not found in "
+        + " or ".join(str(c) for c in candidates)
+        + ": run from the project folder or pass --scenarios DIR"
+    )
+
+
 CONTROLLERS = ("lqr", "constant", "dynamic")
 
 PAPER_FIG7 = {  # SPEC section 10, as printed
@@ -203,9 +223,9 @@ def claims(fig7: dict, fig8: dict, table3: dict, fig12: dict, fusion: dict) -> l
     return out
 
 
-def _git_revision() -> str:
-    """Short commit id, marked when the code or scenarios differ from it."""
-    run = {"cwd": ROOT, "capture_output": True, "text": True, "check": True}
+def _git_revision(root: Path) -> str:
+    """Short commit id of the project at ``root``, marked when its code or scenarios differ."""
+    run = {"cwd": root, "capture_output": True, "text": True, "check": True}
     try:
         revision = subprocess.run(["git", "rev-parse", "--short", "HEAD"], **run).stdout.strip()
         dirty = subprocess.run(["git", "status", "--porcelain", "acc_sumo", "scenarios"], **run)
@@ -214,9 +234,11 @@ def _git_revision() -> str:
     return revision + ("+local changes" if dirty.stdout.strip() else "")
 
 
-def run_paper(out: Path, progress: bool = True) -> Path:
+def run_paper(out: Path, progress: bool = True, scenarios: Path | None = None) -> Path:
     """Run every case, write the figures and tables under ``out`` and ``out/REPORT.md``."""
     from tqdm import tqdm
+
+    folder = scenario_dir(scenarios)
 
     out.mkdir(parents=True, exist_ok=True)
     steps = ["fuzzy", "fig7", "fig8", "fusion", "fig12", "table3", "report"]
@@ -230,7 +252,7 @@ def run_paper(out: Path, progress: bool = True) -> Path:
     plot_output_surfaces(out / "fig4_surfaces.png")
     done("fuzzy")
     compare(
-        [SCENARIOS / "cut_in/paper_fig7.toml"],
+        [folder / "cut_in/paper_fig7.toml"],
         list(CONTROLLERS),
         out,
         sensors="ideal",
@@ -238,14 +260,14 @@ def run_paper(out: Path, progress: bool = True) -> Path:
     )
     done("fig7")
     compare(
-        [SCENARIOS / "approach/paper_fig8.toml"],
+        [folder / "approach/paper_fig8.toml"],
         list(CONTROLLERS),
         out,
         sensors="ideal",
         progress=False,
     )
     done("fig8")
-    crossing = load_scenario(SCENARIOS / "fusion/person_crossing.toml")
+    crossing = load_scenario(folder / "fusion/person_crossing.toml")
     fusion_run = run_scenario(crossing, SimulationSettings(controller="dynamic"))
     (out / "person_crossing").mkdir(exist_ok=True)
     fusion_run.trace.to_parquet(out / "person_crossing" / "trace.parquet", index=False)
@@ -254,7 +276,7 @@ def run_paper(out: Path, progress: bool = True) -> Path:
     )
     plot_fusion(fusion_run.trace, out / "fig10_11_fusion.png", crossing.title)
     done("fusion")
-    fig12_scenario = load_scenario(SCENARIOS / "experiment/paper_fig12.toml")
+    fig12_scenario = load_scenario(folder / "experiment/paper_fig12.toml")
     fig12_traces, fig12 = {}, {}
     for weights in ((10.0, 10.0, 10.0), (10.0, 10.0, 25.0)):
         label = "[" + ",".join(f"{w:g}" for w in weights) + "]"
@@ -265,16 +287,16 @@ def run_paper(out: Path, progress: bool = True) -> Path:
     plot_comparison(fig12_traces, out / "fig12_weights.png", fig12_scenario.title)
     (out / "fig12_metrics.json").write_text(json.dumps(fig12, indent=2) + "\n")
     done("fig12")
-    compare([SCENARIOS / "stop_and_go/paper_table3.toml"], list(CONTROLLERS), out, progress=False)
+    compare([folder / "stop_and_go/paper_table3.toml"], list(CONTROLLERS), out, progress=False)
     done("table3")
     (out / "summary.csv").unlink(missing_ok=True)  # per-scenario tables are the record
-    report = write_report(out, fig12, fusion_run.metrics)
+    report = write_report(out, fig12, fusion_run.metrics, folder.parent)
     done("report")
     bar.close()
     return report
 
 
-def write_report(out: Path, fig12: dict, fusion: dict) -> Path:
+def write_report(out: Path, fig12: dict, fusion: dict, project: Path = SOURCE_ROOT) -> Path:
     """REPORT.md: our numbers next to the paper's, and a verdict on each claim."""
     fig7, fig8 = _metrics(out, "paper_fig7"), _metrics(out, "paper_fig8")
     table3 = _metrics(out, "paper_table3")
@@ -282,7 +304,7 @@ def write_report(out: Path, fig12: dict, fusion: dict) -> Path:
     lines = [
         "# Reproduction report: Wu et al., MSSP 209 (2024)",
         "",
-        f"Generated by `acc-sumo paper` at revision `{_git_revision()}` on "
+        f"Generated by `acc-sumo paper` at revision `{_git_revision(project)}` on "
         f"{_dt.date.today().isoformat()}. Simulation cases (Fig. 7, 8) use the `simulation` "
         "preset and ideal sensing, as the paper's Simulink/CarSim study did; the experiment "
         "cases (Fig. 10-13, Table 3) use the `experiment` preset and the radar + camera fusion. "

@@ -59,3 +59,9 @@ def test_claims_follow_the_numbers_not_a_script():
     assert [c.holds for c in verdicts[:2]] == [True, True]
     fig7["lqr"]["min_gap_m"] = 12.0
     assert claims(fig7, {}, {}, {}, {})[0].holds is False
+
+
+def test_paper_without_scenario_files_is_a_clear_error(tmp_path, capsys):
+    code = main(["paper", "--out", str(tmp_path / "out"), "--scenarios", str(tmp_path), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--scenarios" in err and len(err.strip().splitlines()) == 1
