@@ -115,7 +115,7 @@ def _weights(text: str) -> tuple[float, float, float]:
 
 
 def _command_bench(args: argparse.Namespace) -> int:
-    from acc_sumo.bench import main as bench_main
+    from acc_sumo.studies.bench import main as bench_main
 
     bench_main(n_states=args.states, seed=args.seed)
     return 0
@@ -155,7 +155,7 @@ def _command_fusion_figure(args: argparse.Namespace) -> int:
 
 
 def _command_compare(args: argparse.Namespace) -> int:
-    from acc_sumo.compare import compare_main
+    from acc_sumo.studies.compare import compare_main
 
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
     unknown = sorted(set(controllers) - set(FOLLOW_LAWS))
@@ -178,7 +178,7 @@ def _command_compare(args: argparse.Namespace) -> int:
 
 
 def _command_paper(args: argparse.Namespace) -> int:
-    from acc_sumo.paper import run_paper
+    from acc_sumo.studies.paper import run_paper
 
     out = _prepare_out_dir(Path(args.out))
     try:
@@ -192,7 +192,7 @@ def _command_paper(args: argparse.Namespace) -> int:
 
 
 def _command_batch(args: argparse.Namespace) -> int:
-    from acc_sumo.batch import BatchError, batch_main
+    from acc_sumo.studies.batch import BatchError, batch_main
 
     if args.workers is not None and args.workers < 1:
         raise UserInputError(f"--workers must be at least 1, got {args.workers}")
@@ -213,7 +213,7 @@ def _command_batch(args: argparse.Namespace) -> int:
 
 
 def _command_summarize(args: argparse.Namespace) -> int:
-    from acc_sumo.batch import BatchError, summarize_main
+    from acc_sumo.studies.batch import BatchError, summarize_main
 
     try:
         return summarize_main(Path(args.out))

@@ -27,7 +27,8 @@ from acc_sumo.metrics import run_metrics, sensing_metrics
 from acc_sumo.scenario import Scenario
 from acc_sumo.sensors.ideal import IdealSensor, InPathParams, in_path_vehicle
 from acc_sumo.sensors.perception import FusedPerception
-from acc_sumo.sumo_adapter import SumoTraffic, TrafficTruth
+from acc_sumo.signals import TrafficTruth
+from acc_sumo.traffic.sumo import SumoTraffic
 from acc_sumo.vehicle.lower_controller import LowerController
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
 from acc_sumo.vehicle.plant import ActuatorCommand, ElectricVehiclePlant, PlantState

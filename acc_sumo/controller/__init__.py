@@ -6,12 +6,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from acc_sumo.controller.acc import AccController, AccParams
-from acc_sumo.controller.base import FollowLaw, FollowState, Observation, Target, UpperController
+from acc_sumo.controller.base import FollowLaw, FollowState, UpperController
 from acc_sumo.controller.fuzzy import FuzzyWeightScheduler
 from acc_sumo.controller.lqr import LqrFollowLaw
 from acc_sumo.controller.mpc import DEFAULT_BACKEND, MpcFollowLaw
 from acc_sumo.controller.presets import PRESETS, ControllerPreset, Weights
 from acc_sumo.controller.qp import BACKENDS
+from acc_sumo.signals import Observation, Target
 
 
 @dataclass(frozen=True)

@@ -5,10 +5,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from acc_sumo.controller.base import FollowLaw, FollowState, Observation, Target
+from acc_sumo.controller.base import FollowLaw, FollowState
 from acc_sumo.controller.cruise import CruiseParams, cruise_acceleration_mps2
 from acc_sumo.controller.modes import ModeSwitch, ModeSwitchParams
 from acc_sumo.controller.spacing import SpacingParams, safe_spacing_m
+from acc_sumo.signals import Observation, Target
 
 
 @dataclass(frozen=True)

@@ -10,37 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
-
-@dataclass(frozen=True)
-class Target:
-    """The in-path target as the perception layer reports it (SPEC section 9)."""
-
-    gap_m: float
-    """``d``: ego front bumper to target rear bumper."""
-    v_lead_mps: float
-    """``v_f``: target (front vehicle) speed."""
-    a_lead_mps2: float = 0.0
-    """``a_f``: target acceleration (held constant over an MPC horizon)."""
-    lateral_m: float = 0.0
-    """Target centre's lateral offset from the ego centre, positive to the left."""
-    track_id: str = ""
-    """Identifier of the target (SUMO vehicle id with the ideal sensor, a track id later)."""
-
-
-@dataclass(frozen=True)
-class Observation:
-    """Everything an upper controller may use at one control step."""
-
-    t_s: float
-    """Simulation time."""
-    v_ego_mps: float
-    """``v_h``: host speed (IMU)."""
-    a_ego_mps2: float
-    """``a_h``: host acceleration (IMU)."""
-    set_speed_mps: float
-    """Driver's cruise set speed."""
-    target: Target | None
-    """The in-path target, or ``None`` when the path ahead is free."""
+from acc_sumo.signals import Observation
 
 
 @dataclass(frozen=True)

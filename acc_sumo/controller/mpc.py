@@ -302,7 +302,7 @@ class MpcFollowLaw:
     Default back-end: DAQP. Both agree with an exact (Clarabel) solution to Clarabel's own accuracy
     (~4e-6 on the first move; OSQP and DAQP agree with each other to ~2e-11), but DAQP, an
     active-set method, is exact by construction and about 25x faster per step on random states
-    (median ~32 us vs ~0.8 ms, p99 ~76 us vs ~16 ms; ``python -m acc_sumo.bench``). OSQP, the
+    (median ~32 us vs ~0.8 ms, p99 ~76 us vs ~16 ms; ``acc-sumo bench``). OSQP, the
     solver the paper names, is the fallback.
     """
 

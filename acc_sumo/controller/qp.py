@@ -92,7 +92,7 @@ class OsqpBackend:
     }
     """Default settings: tight enough for a first move within 1e-4 of the exact optimum.
 
-    Measured on 1000 random states (see :mod:`acc_sumo.bench`): ADMM needs hundreds of
+    Measured on 1000 random states (see :mod:`acc_sumo.studies.bench`): ADMM needs hundreds of
     iterations on this QP (median ~400, worst ~25 000), so ``max_iter`` is raised and the step
     size ``rho`` is adapted more often and more eagerly than OSQP's defaults; looser tolerances
     (1e-5) made polishing fail on ~1 % of states with first-move errors up to 2e-2."""

@@ -27,8 +27,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from acc_sumo.controller.base import Target
 from acc_sumo.sensors.types import FusedObject, SensorName, Track
+from acc_sumo.signals import Target
 
 
 @dataclass(frozen=True)

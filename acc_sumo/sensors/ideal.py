@@ -9,8 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from acc_sumo.controller.base import Target
-from acc_sumo.sumo_adapter import TrafficTruth, VehicleTruth
+from acc_sumo.signals import Target, TrafficTruth, VehicleTruth
 
 
 @dataclass(frozen=True)

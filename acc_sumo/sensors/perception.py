@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from acc_sumo.controller.base import Target
 from acc_sumo.sensors.camera import CameraModel
 from acc_sumo.sensors.clutter import roadside_clutter
 from acc_sumo.sensors.fusion import DecisionFusion, FusionParams
@@ -23,7 +22,7 @@ from acc_sumo.sensors.preprocess import PreprocessParams, TrackPreprocessor
 from acc_sumo.sensors.radar import RadarModel
 from acc_sumo.sensors.settings import SensorSettings, camera_for_weather, radar_for_weather
 from acc_sumo.sensors.types import SceneObject, SensorFrame, Track
-from acc_sumo.sumo_adapter import TrafficTruth, VehicleTruth
+from acc_sumo.signals import Target, TrafficTruth, VehicleTruth
 
 MATCH_RADIUS_M = 3.0
 """A sensor's estimate counts as "of the reference object" within this distance (logging only)."""

@@ -1,10 +1,10 @@
 import pytest
 
 from acc_sumo.controller.acc import AccController, AccParams
-from acc_sumo.controller.base import Observation, Target
 from acc_sumo.controller.cruise import CruiseParams, cruise_acceleration_mps2
 from acc_sumo.controller.lqr import LqrFollowLaw
 from acc_sumo.controller.modes import ModeSwitch, ModeSwitchParams
+from acc_sumo.signals import Observation, Target
 
 
 def test_cruise_law_is_capped_and_jerk_limited():

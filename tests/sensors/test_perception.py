@@ -8,8 +8,8 @@ from shipped_runs import SCENARIOS, SHIPPED, shipped_run
 from acc_sumo.cli import main
 from acc_sumo.scenario import load_scenario, parse_scenario
 from acc_sumo.sensors.perception import FusedPerception
+from acc_sumo.signals import TrafficTruth
 from acc_sumo.simulation import SimulationSettings, run_scenario
-from acc_sumo.sumo_adapter import TrafficTruth
 
 FUSION_CASES = ["fusion/person_crossing.toml", "cut_in/paper_fig7.toml"]
 

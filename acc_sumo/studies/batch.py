@@ -1,6 +1,7 @@
 """Batches of runs on worker processes, local or on a Dask cluster (``acc-sumo batch``).
 
-A sweep (:mod:`acc_sumo.sweep`) expands into :class:`~acc_sumo.sweep.RunSpec` records; each is
+A sweep (:mod:`acc_sumo.studies.sweep`) expands into
+:class:`~acc_sumo.studies.sweep.RunSpec` records; each is
 one ordinary run (:func:`acc_sumo.simulation.run_scenario`) done by :func:`run_one` in a worker
 process. libsumo holds one simulation per process, so parallel runs need worker *processes*:
 a local ``ProcessPoolExecutor`` started with ``spawn`` (libsumo's state must not be forked), or
@@ -49,7 +50,7 @@ from acc_sumo.scenario import parse_scenario
 from acc_sumo.simulation import RunTimeout, SimulationSettings, run_scenario
 
 if TYPE_CHECKING:
-    from acc_sumo.sweep import RunSpec
+    from acc_sumo.studies.sweep import RunSpec
 
 STATUSES: tuple[str, ...] = ("ok", "failed", "timeout")
 """Status of a finished run: it ran to its end, it raised, or it hit its wall-clock limit."""
@@ -626,7 +627,7 @@ def batch_main(
     Raises :class:`BatchError` for an unusable request and lets the sweep loader's
     ``ScenarioError`` through (both exit code 2).
     """
-    from acc_sumo.sweep import load_sweep
+    from acc_sumo.studies.sweep import load_sweep
 
     sweep = load_sweep(sweep_path)
     out = Path(out)

@@ -11,7 +11,9 @@ from shipped_runs import SCENARIOS
 
 import acc_sumo.controller as controller_module
 import acc_sumo.metrics as metrics_module
-from acc_sumo.compare import (
+from acc_sumo.figures.comparison import plot_comparison
+from acc_sumo.simulation import SimulationSettings
+from acc_sumo.studies.compare import (
     FAILED_CELL,
     RunOutcome,
     ScenarioComparison,
@@ -21,8 +23,6 @@ from acc_sumo.compare import (
     comparison_markdown,
     comparison_table,
 )
-from acc_sumo.figures.comparison import plot_comparison
-from acc_sumo.simulation import SimulationSettings
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 CUT_IN = SCENARIOS / "cut_in/paper_fig7.toml"

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from shipped_runs import shipped_run
 
-from acc_sumo.road import build_network
 from acc_sumo.scenario import RoadSpec, parse_scenario
 from acc_sumo.simulation import SimulationSettings, run_scenario
+from acc_sumo.traffic.road import build_network
 
 
 @pytest.mark.parametrize(

@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 from acc_sumo.scenario import ScenarioError, parse_scenario
-from acc_sumo.sweep import RunSpec, apply_override, load_sweep
+from acc_sumo.studies.sweep import RunSpec, apply_override, load_sweep
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 BASE = """\
 title = "Base"

@@ -21,7 +21,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from acc_sumo.batch import (
+from acc_sumo.studies.batch import (
     RESULTS_FILE,
     RUNS_DIR,
     TIMING_COLUMNS,
@@ -32,7 +32,7 @@ from acc_sumo.batch import (
     run_one,
     summarize,
 )
-from acc_sumo.sweep import RunSpec, load_sweep
+from acc_sumo.studies.sweep import RunSpec, load_sweep
 
 BASE_SCENARIO = {
     "title": "Short follow for batch tests",
@@ -81,8 +81,8 @@ N_SWEEP_RUNS = 24
 
 KILL_SCRIPT = """\
 import json, sys
-from acc_sumo.batch import run_batch
-from acc_sumo.sweep import RunSpec
+from acc_sumo.studies.batch import run_batch
+from acc_sumo.studies.sweep import RunSpec
 
 if __name__ == "__main__":
     specs = [RunSpec(**fields) for fields in json.load(open(sys.argv[1]))]

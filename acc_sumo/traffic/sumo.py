@@ -3,7 +3,7 @@
 Reference points (STYLE point 9):
 
 - Positions are SUMO's: ``vehicle.getPosition`` is the centre of the **front bumper**; on our
-  straight road (``acc_sumo.road``) x is the distance along the road, +y is to the left.
+  straight road (``acc_sumo.traffic.road``) x is the distance along the road, +y is to the left.
 - ``gap_m`` of a vehicle is ``(x_front - length) - x_front_ego``: ego front bumper to that
   vehicle's rear bumper, read from SUMO positions every step, never from our own bookkeeping.
 - ``lateral_m`` is the vehicle centre's y minus the ego centre's y (positive: to the left).
@@ -22,14 +22,14 @@ exactly the distance between the lane centres at ``lane_width / duration_s`` lat
 from __future__ import annotations
 
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import libsumo
 
-from acc_sumo.road import EDGE_ID, build_network
 from acc_sumo.scenario import Scenario, VehicleSpec
+from acc_sumo.signals import TrafficTruth, VehicleTruth
+from acc_sumo.traffic.road import EDGE_ID, build_network
 
 EGO_ID = "ego"
 """SUMO id of the host vehicle."""
@@ -49,44 +49,6 @@ PEDESTRIAN_DEPTH_M = 0.3
 """Front-to-back depth of a person's body, their ``length_m``."""
 
 _running = False
-
-
-@dataclass(frozen=True)
-class VehicleTruth:
-    """Ground truth of one traffic vehicle relative to the ego, read from SUMO."""
-
-    id: str
-    """SUMO vehicle id (the scenario's ``id``)."""
-    lane: int
-    """Lane index SUMO assigns (0 = rightmost)."""
-    gap_m: float
-    """Ego front bumper to this vehicle's rear bumper (negative: behind)."""
-    lateral_m: float
-    """This vehicle's centre minus the ego's centre, positive to the left."""
-    v_mps: float
-    """Speed."""
-    a_mps2: float
-    """Acceleration over the last step."""
-    length_m: float
-    """Body length."""
-    width_m: float
-    """Body width."""
-
-
-@dataclass(frozen=True)
-class TrafficTruth:
-    """What SUMO says about the world at one instant."""
-
-    t_s: float
-    """Scenario time (0 at the first instant, when every vehicle is in place)."""
-    x_ego_m: float
-    """SUMO's ego front-bumper position along the road."""
-    vehicles: tuple[VehicleTruth, ...]
-    """Every traffic vehicle still on the road."""
-    pedestrians: tuple[VehicleTruth, ...]
-    """Every person (``lane`` -1, ``v_mps`` their longitudinal speed, 0 when crossing)."""
-    collisions: tuple[str, ...]
-    """Ids of vehicles SUMO reports in a collision with the ego during the last step."""
 
 
 def _routes_xml(scenario: Scenario) -> str:

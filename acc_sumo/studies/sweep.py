@@ -52,7 +52,7 @@ from typing import Any
 import numpy as np
 
 from acc_sumo.controller import FOLLOW_LAWS
-from acc_sumo.scenario import ScenarioError, _describe, _Parser, load_scenario, parse_scenario
+from acc_sumo.scenario.spec import ScenarioError, _describe, _Parser, load_scenario, parse_scenario
 from acc_sumo.simulation import SENSORS
 
 __all__ = ["DISTRIBUTIONS", "RunSpec", "Sweep", "apply_override", "load_sweep"]

@@ -15,15 +15,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from acc_sumo.compare import compare
 from acc_sumo.figures.comparison import plot_comparison
 from acc_sumo.figures.fusion import plot_fusion
 from acc_sumo.figures.fuzzy import plot_membership_functions, plot_output_surfaces
 from acc_sumo.metrics import PAPER_TABLE3_KEYS
 from acc_sumo.scenario import load_scenario
 from acc_sumo.simulation import SimulationSettings, run_scenario
+from acc_sumo.studies.compare import compare
 
-SOURCE_ROOT = Path(__file__).resolve().parents[1]
+SOURCE_ROOT = Path(__file__).resolve().parents[2]
 """The checkout this module lives in (an editable install); site-packages otherwise."""
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from acc_sumo.cli import main
-from acc_sumo.paper import claims
+from acc_sumo.studies.paper import claims
 
 FIGURES = [
     "fig3_membership.png",
