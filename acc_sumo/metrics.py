@@ -18,6 +18,18 @@ import pandas as pd
 from acc_sumo.controller.mpc import MpcParams
 from acc_sumo.vehicle.params import VehicleParams
 
+SUMMARY_KEYS: tuple[str, ...] = (
+    "collision",
+    "min_gap_m",
+    "min_ttc_s",
+    "max_accel_mps2",
+    "max_decel_mps2",
+    "max_abs_jerk_mps3",
+    "max_speed_mps",
+    "final_speed_mps",
+)
+"""The headline metrics of a run: printed by ``acc-sumo run``, the rows of a comparison."""
+
 
 def _finite_or_none(value: float) -> float | None:
     """JSON has no infinity or NaN: such values become ``null``."""

@@ -8,10 +8,12 @@ integrates with its own fixed sub-step (:attr:`SimulationSettings.plant_substep_
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import ClassVar
 
 import pandas as pd
 
@@ -84,6 +86,19 @@ class RunResult:
     """One row per control step (columns: README "Outputs")."""
     metrics: dict
     """Summary numbers (``metrics.json``)."""
+
+    TRACE_FILE: ClassVar[str] = "trace.parquet"
+    METRICS_FILE: ClassVar[str] = "metrics.json"
+
+    def write(self, out_dir: Path, extra_metrics: dict | None = None) -> dict[str, Path]:
+        """Write ``trace.parquet`` and ``metrics.json`` into ``out_dir`` (the one writer of a
+        run's outputs); ``extra_metrics`` are put first in ``metrics.json``."""
+        out_dir.mkdir(parents=True, exist_ok=True)
+        paths = {"trace": out_dir / self.TRACE_FILE, "metrics": out_dir / self.METRICS_FILE}
+        self.trace.to_parquet(paths["trace"], index=False)
+        metrics = {**(extra_metrics or {}), **self.metrics}
+        paths["metrics"].write_text(json.dumps(metrics, indent=2) + "\n")
+        return paths
 
 
 def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> AccController:

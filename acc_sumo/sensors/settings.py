@@ -14,9 +14,10 @@ in the sensor's own frame, so ``x_sensor = x_vehicle - mount_x_m``.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
+
+from acc_sumo.checks import check_finite, require, require_probability
 
 __all__ = [
     "WEATHER_FACTORS",
@@ -29,27 +30,6 @@ __all__ = [
 ]
 
 
-def _check_finite(obj: object) -> None:
-    """Raise ValueError if any number field (also inside a pair) is NaN or infinite."""
-    for f in fields(obj):  # type: ignore[arg-type]
-        value = getattr(obj, f.name)
-        values = value if isinstance(value, tuple) else (value,)
-        for item in values:
-            is_number = isinstance(item, float | int) and not isinstance(item, bool)
-            if is_number and not math.isfinite(item):
-                raise ValueError(f"{type(obj).__name__}.{f.name} must be finite, got {value}")
-
-
-def _require(condition: bool, obj: object, name: str, rule: str) -> None:
-    """Raise ValueError naming the field and the rule it breaks."""
-    if not condition:
-        value = getattr(obj, name)
-        raise ValueError(f"{type(obj).__name__}.{name} must be {rule}, got {value!r}")
-
-
-def _require_probability(obj: object, name: str) -> None:
-    value = getattr(obj, name)
-    _require(0.0 <= value <= 1.0, obj, name, "a probability in [0, 1]")
 
 
 @dataclass(frozen=True)
@@ -125,31 +105,31 @@ class RadarSettings:
     line."""
 
     def __post_init__(self) -> None:
-        _check_finite(self)
-        _require(self.period_s > 0.0, self, "period_s", "> 0")
-        _require(self.latency_s >= 0.0, self, "latency_s", ">= 0")
-        _require(
+        check_finite(self)
+        require(self.period_s > 0.0, self, "period_s", "> 0")
+        require(self.latency_s >= 0.0, self, "latency_s", ">= 0")
+        require(
             isinstance(self.slots, int) and not isinstance(self.slots, bool) and self.slots >= 1,
             self,
             "slots",
             "an integer >= 1",
         )
-        _require(self.range_m > 0.0, self, "range_m", "> 0")
-        _require(0.0 < self.fov_deg < 360.0, self, "fov_deg", "in (0, 360)")
-        _require(self.mid_range_m >= 0.0, self, "mid_range_m", ">= 0")
-        _require(0.0 <= self.mid_fov_deg < 360.0, self, "mid_fov_deg", "in [0, 360)")
-        _require(self.range_sigma_m >= 0.0, self, "range_sigma_m", ">= 0")
-        _require(self.range_rate_sigma_mps >= 0.0, self, "range_rate_sigma_mps", ">= 0")
-        _require(self.azimuth_sigma_deg >= 0.0, self, "azimuth_sigma_deg", ">= 0")
-        _require(self.lateral_bias_sigma_m >= 0.0, self, "lateral_bias_sigma_m", ">= 0")
-        _require(self.noise_time_constant_s >= 0.0, self, "noise_time_constant_s", ">= 0")
-        _require(
+        require(self.range_m > 0.0, self, "range_m", "> 0")
+        require(0.0 < self.fov_deg < 360.0, self, "fov_deg", "in (0, 360)")
+        require(self.mid_range_m >= 0.0, self, "mid_range_m", ">= 0")
+        require(0.0 <= self.mid_fov_deg < 360.0, self, "mid_fov_deg", "in [0, 360)")
+        require(self.range_sigma_m >= 0.0, self, "range_sigma_m", ">= 0")
+        require(self.range_rate_sigma_mps >= 0.0, self, "range_rate_sigma_mps", ">= 0")
+        require(self.azimuth_sigma_deg >= 0.0, self, "azimuth_sigma_deg", ">= 0")
+        require(self.lateral_bias_sigma_m >= 0.0, self, "lateral_bias_sigma_m", ">= 0")
+        require(self.noise_time_constant_s >= 0.0, self, "noise_time_constant_s", ">= 0")
+        require(
             self.lateral_bias_time_constant_s > 0.0, self, "lateral_bias_time_constant_s", "> 0"
         )
-        _require_probability(self, "detection_probability")
-        _require_probability(self, "frame_loss_probability")
-        _require_probability(self, "id_change_probability")
-        _require(self.clutter_spacing_m >= 0.0, self, "clutter_spacing_m", ">= 0 (0 disables)")
+        require_probability(self, "detection_probability")
+        require_probability(self, "frame_loss_probability")
+        require_probability(self, "id_change_probability")
+        require(self.clutter_spacing_m >= 0.0, self, "clutter_spacing_m", ">= 0 (0 disables)")
 
 
 @dataclass(frozen=True)
@@ -198,18 +178,18 @@ class CameraSettings:
     on the centre line."""
 
     def __post_init__(self) -> None:
-        _check_finite(self)
-        _require(self.period_s > 0.0, self, "period_s", "> 0")
-        _require(self.latency_s >= 0.0, self, "latency_s", ">= 0")
-        _require(self.range_m > 0.0, self, "range_m", "> 0")
-        _require(0.0 < self.fov_deg < 180.0, self, "fov_deg", "in (0, 180)")
-        _require(self.long_sigma_fraction >= 0.0, self, "long_sigma_fraction", ">= 0")
-        _require(self.long_sigma_floor_m >= 0.0, self, "long_sigma_floor_m", ">= 0")
-        _require(self.lat_sigma_m >= 0.0, self, "lat_sigma_m", ">= 0")
-        _require(self.vx_sigma_mps >= 0.0, self, "vx_sigma_mps", ">= 0")
-        _require(self.noise_time_constant_s >= 0.0, self, "noise_time_constant_s", ">= 0")
-        _require_probability(self, "detection_probability")
-        _require_probability(self, "frame_loss_probability")
+        check_finite(self)
+        require(self.period_s > 0.0, self, "period_s", "> 0")
+        require(self.latency_s >= 0.0, self, "latency_s", ">= 0")
+        require(self.range_m > 0.0, self, "range_m", "> 0")
+        require(0.0 < self.fov_deg < 180.0, self, "fov_deg", "in (0, 180)")
+        require(self.long_sigma_fraction >= 0.0, self, "long_sigma_fraction", ">= 0")
+        require(self.long_sigma_floor_m >= 0.0, self, "long_sigma_floor_m", ">= 0")
+        require(self.lat_sigma_m >= 0.0, self, "lat_sigma_m", ">= 0")
+        require(self.vx_sigma_mps >= 0.0, self, "vx_sigma_mps", ">= 0")
+        require(self.noise_time_constant_s >= 0.0, self, "noise_time_constant_s", ">= 0")
+        require_probability(self, "detection_probability")
+        require_probability(self, "frame_loss_probability")
 
 
 @dataclass(frozen=True)
@@ -275,12 +255,12 @@ class SensorSettings:
     def __post_init__(self) -> None:
         for name in ("long_gate_m", "lat_gate_m"):
             low, high = getattr(self, name)
-            _require(low < high, self, name, "an increasing [low, high] pair")
-        _require(isinstance(self.radar, RadarSettings), self, "radar", "a RadarSettings instance")
-        _require(
+            require(low < high, self, name, "an increasing [low, high] pair")
+        require(isinstance(self.radar, RadarSettings), self, "radar", "a RadarSettings instance")
+        require(
             isinstance(self.camera, CameraSettings), self, "camera", "a CameraSettings instance"
         )
-        _require(
+        require(
             self.weather in WEATHER_FACTORS,
             self,
             "weather",

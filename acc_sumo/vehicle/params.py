@@ -8,28 +8,15 @@ reason, in the docstring of its field. Vary parameters with ``dataclasses.replac
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Literal
+
+from acc_sumo.checks import check_finite, require
 
 __all__ = ["ActuatorParams", "AntiWindup", "LowerControllerParams", "VehicleParams"]
 
 AntiWindup = Literal["conditional", "none"]
 
-
-def _check_finite(obj: object) -> None:
-    """Raise ValueError if any float field of a parameter dataclass is NaN or infinite."""
-    for field in fields(obj):  # type: ignore[arg-type]
-        value = getattr(obj, field.name)
-        is_number = isinstance(value, float | int) and not isinstance(value, bool)
-        if is_number and not math.isfinite(value):
-            raise ValueError(f"{type(obj).__name__}.{field.name} must be finite, got {value}")
-
-
-def _require(condition: bool, obj: object, name: str, rule: str) -> None:
-    """Raise ValueError naming the field and the rule it breaks."""
-    if not condition:
-        value = getattr(obj, name)
-        raise ValueError(f"{type(obj).__name__}.{name} must be {rule}, got {value}")
 
 
 @dataclass(frozen=True)
@@ -66,21 +53,21 @@ class VehicleParams:
     """theta, road grade angle, positive uphill (Eq. 3-4, 29; flat road in all paper cases)."""
 
     def __post_init__(self) -> None:
-        _check_finite(self)
-        _require(self.mass_kg > 0.0, self, "mass_kg", "> 0")
-        _require(
+        check_finite(self)
+        require(self.mass_kg > 0.0, self, "mass_kg", "> 0")
+        require(
             0.0 < self.drivetrain_efficiency <= 1.0, self, "drivetrain_efficiency", "in (0, 1]"
         )
-        _require(self.final_drive_ratio > 0.0, self, "final_drive_ratio", "> 0")
-        _require(self.wheel_radius_m > 0.0, self, "wheel_radius_m", "> 0")
-        _require(self.frontal_area_m2 >= 0.0, self, "frontal_area_m2", ">= 0")
-        _require(self.air_density_kgpm3 >= 0.0, self, "air_density_kgpm3", ">= 0")
-        _require(self.brake_gain_n_per_kpa > 0.0, self, "brake_gain_n_per_kpa", "> 0")
-        _require(self.rolling_resistance_coeff >= 0.0, self, "rolling_resistance_coeff", ">= 0")
-        _require(self.drag_coeff >= 0.0, self, "drag_coeff", ">= 0")
-        _require(self.rotational_mass_factor >= 1.0, self, "rotational_mass_factor", ">= 1")
-        _require(self.gravity_mps2 > 0.0, self, "gravity_mps2", "> 0")
-        _require(abs(self.road_grade_rad) < math.pi / 4, self, "road_grade_rad", "in (-pi/4, pi/4)")
+        require(self.final_drive_ratio > 0.0, self, "final_drive_ratio", "> 0")
+        require(self.wheel_radius_m > 0.0, self, "wheel_radius_m", "> 0")
+        require(self.frontal_area_m2 >= 0.0, self, "frontal_area_m2", ">= 0")
+        require(self.air_density_kgpm3 >= 0.0, self, "air_density_kgpm3", ">= 0")
+        require(self.brake_gain_n_per_kpa > 0.0, self, "brake_gain_n_per_kpa", "> 0")
+        require(self.rolling_resistance_coeff >= 0.0, self, "rolling_resistance_coeff", ">= 0")
+        require(self.drag_coeff >= 0.0, self, "drag_coeff", ">= 0")
+        require(self.rotational_mass_factor >= 1.0, self, "rotational_mass_factor", ">= 1")
+        require(self.gravity_mps2 > 0.0, self, "gravity_mps2", "> 0")
+        require(abs(self.road_grade_rad) < math.pi / 4, self, "road_grade_rad", "in (-pi/4, pi/4)")
 
 
 @dataclass(frozen=True)
@@ -133,13 +120,13 @@ class ActuatorParams:
     Rounded to the nearest multiple of the plant substep."""
 
     def __post_init__(self) -> None:
-        _check_finite(self)
-        _require(self.motor_torque_max_nm > 0.0, self, "motor_torque_max_nm", "> 0")
-        _require(self.motor_power_max_w > 0.0, self, "motor_power_max_w", "> 0")
-        _require(self.motor_time_constant_s >= 0.0, self, "motor_time_constant_s", ">= 0")
-        _require(self.brake_pressure_max_kpa > 0.0, self, "brake_pressure_max_kpa", "> 0")
-        _require(self.brake_time_constant_s >= 0.0, self, "brake_time_constant_s", ">= 0")
-        _require(self.dead_time_s >= 0.0, self, "dead_time_s", ">= 0")
+        check_finite(self)
+        require(self.motor_torque_max_nm > 0.0, self, "motor_torque_max_nm", "> 0")
+        require(self.motor_power_max_w > 0.0, self, "motor_power_max_w", "> 0")
+        require(self.motor_time_constant_s >= 0.0, self, "motor_time_constant_s", ">= 0")
+        require(self.brake_pressure_max_kpa > 0.0, self, "brake_pressure_max_kpa", "> 0")
+        require(self.brake_time_constant_s >= 0.0, self, "brake_time_constant_s", ">= 0")
+        require(self.dead_time_s >= 0.0, self, "dead_time_s", ">= 0")
 
 
 @dataclass(frozen=True)
@@ -168,12 +155,12 @@ class LowerControllerParams:
     to hand over; a stale N*m integral must not become kPa."""
 
     def __post_init__(self) -> None:
-        _check_finite(self)
-        _require(self.kp >= 0.0, self, "kp", ">= 0")
-        _require(self.ki >= 0.0, self, "ki", ">= 0")
-        _require(self.kd >= 0.0, self, "kd", ">= 0")
-        _require(self.switch_band_mps2 >= 0.0, self, "switch_band_mps2", ">= 0")
-        _require(
+        check_finite(self)
+        require(self.kp >= 0.0, self, "kp", ">= 0")
+        require(self.ki >= 0.0, self, "ki", ">= 0")
+        require(self.kd >= 0.0, self, "kd", ">= 0")
+        require(self.switch_band_mps2 >= 0.0, self, "switch_band_mps2", ">= 0")
+        require(
             self.anti_windup in ("conditional", "none"),
             self,
             "anti_windup",
