@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import sys
 from pathlib import Path
 
 from acc_sumo.controller import FOLLOW_LAWS, SOLVERS
+from acc_sumo.metrics import SENSING_SOURCES, SUMMARY_KEYS
 from acc_sumo.scenario import ScenarioError, load_scenario
 from acc_sumo.simulation import SENSORS, SimulationSettings, run_scenario
 
@@ -71,9 +71,8 @@ def _command_run(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    result.trace.to_parquet(out / "trace.parquet", index=False)
     metrics = {"scenario_file": str(args.scenario), **result.metrics}
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    result.write(out, {"scenario_file": str(args.scenario)})
     shutil.copyfile(args.scenario, out / "scenario.toml")
     if not args.quiet:
         _print_summary(metrics, out)
@@ -81,18 +80,7 @@ def _command_run(args: argparse.Namespace) -> int:
 
 
 def _print_summary(metrics: dict, out: Path) -> None:
-    keys = [
-        "collision",
-        "min_gap_m",
-        "min_ttc_s",
-        "max_accel_mps2",
-        "max_decel_mps2",
-        "max_abs_jerk_mps3",
-        "max_speed_mps",
-        "final_speed_mps",
-        "ended_by",
-        "wall_time_s",
-    ]
+    keys = [*SUMMARY_KEYS, "ended_by", "wall_time_s"]
     width = max(map(len, keys))
     for key in keys:
         value = metrics[key]
@@ -139,18 +127,24 @@ def _command_fusion_figure(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     out = _prepare_out_dir(Path(args.out))
     result = run_scenario(scenario, SimulationSettings(controller=args.controller))
-    result.trace.to_parquet(out / "trace.parquet", index=False)
-    (out / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
+    result.write(out)
     figure = plot_fusion(result.trace, out / "fusion.png", scenario.title)
     keys = [
-        f"{s}_{m}"
-        for s in ("radar_raw", "camera_raw", "radar", "camera", "fused")
-        for m in ("long_rmse_m", "lat_rmse_m", "lost_fraction")
+        f"{s}_{m}" for s in SENSING_SOURCES for m in ("long_rmse_m", "lat_rmse_m", "lost_fraction")
     ]
     for key in keys:
         value = result.metrics.get(key)
         print(f"  {key:<22} {value:.3f}" if isinstance(value, float) else f"  {key:<22} {value}")
     print(f"wrote {figure}")
+    return 0
+
+
+def _command_schema(args: argparse.Namespace) -> int:
+    from acc_sumo.scenario.schema import write_schemas
+
+    out = _prepare_out_dir(Path(args.out))
+    for path in write_schemas(out):
+        print(f"wrote {path}")
     return 0
 
 
@@ -221,14 +215,7 @@ def _command_summarize(args: argparse.Namespace) -> int:
         raise UserInputError(str(error)) from None
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``acc-sumo`` argument parser (one sub-command per job)."""
-    parser = argparse.ArgumentParser(
-        prog="acc-sumo",
-        description="ACC co-simulation testbench: SUMO traffic, an electric-vehicle plant and "
-        "the hierarchical controllers of Wu et al. (MSSP 2024).",
-    )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+def _add_run_parser(commands: argparse._SubParsersAction) -> None:
     run = commands.add_parser(
         "run",
         help="simulate one scenario in closed loop",
@@ -276,6 +263,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     run.set_defaults(handler=_command_run)
 
+
+def _add_bench_parser(commands: argparse._SubParsersAction) -> None:
     bench = commands.add_parser(
         "bench",
         help="time one MPC step per QP back-end (medians, p99, ratios, accuracy)",
@@ -286,6 +275,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     bench.set_defaults(handler=_command_bench)
 
+
+def _add_fuzzy_figures_parser(commands: argparse._SubParsersAction) -> None:
     figures = commands.add_parser(
         "fuzzy-figures",
         help="plot the fuzzy scheduler's membership functions and output surfaces",
@@ -300,6 +291,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     figures.set_defaults(handler=_command_fuzzy_figures)
 
+
+def _add_fusion_figure_parser(commands: argparse._SubParsersAction) -> None:
     fusion = commands.add_parser(
         "fusion-figure",
         help="run a scenario with the fused sensors and plot radar, camera and fused vs truth",
@@ -327,6 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     fusion.set_defaults(handler=_command_fusion_figure)
 
+
+def _add_compare_parser(commands: argparse._SubParsersAction) -> None:
     comparison = commands.add_parser(
         "compare",
         help="run several controllers on scenarios; tables and paper-layout figures",
@@ -356,6 +351,8 @@ def build_parser() -> argparse.ArgumentParser:
     comparison.add_argument("--quiet", action="store_true", help="no progress bar")
     comparison.set_defaults(handler=_command_compare)
 
+
+def _add_paper_parser(commands: argparse._SubParsersAction) -> None:
     paper = commands.add_parser(
         "paper",
         help="regenerate every figure and table of the paper, and REPORT.md",
@@ -375,6 +372,8 @@ def build_parser() -> argparse.ArgumentParser:
     paper.add_argument("--quiet", action="store_true", help="no progress bar")
     paper.set_defaults(handler=_command_paper)
 
+
+def _add_batch_parser(commands: argparse._SubParsersAction) -> None:
     batch = commands.add_parser(
         "batch",
         help="run a sweep file's (sample, controller) runs on local processes or a Dask cluster",
@@ -413,6 +412,8 @@ def build_parser() -> argparse.ArgumentParser:
     batch.add_argument("--quiet", action="store_true", help="no progress bar")
     batch.set_defaults(handler=_command_batch)
 
+
+def _add_summarize_parser(commands: argparse._SubParsersAction) -> None:
     summarize = commands.add_parser(
         "summarize",
         help="per-controller summary and figures of a batch folder",
@@ -422,6 +423,42 @@ def build_parser() -> argparse.ArgumentParser:
     )
     summarize.add_argument("out", metavar="DIR", help="a folder written by acc-sumo batch")
     summarize.set_defaults(handler=_command_summarize)
+
+
+def _add_schema_parser(commands: argparse._SubParsersAction) -> None:
+    schema = commands.add_parser(
+        "schema",
+        help="write JSON Schema files for scenario and sweep files (editor validation)",
+        description="Write scenario.schema.json and sweep.schema.json: the JSON Schema of the "
+        "scenario and sweep TOML files, for editors that validate TOML as it is typed "
+        "(e.g. Even Better TOML / taplo, see the README).",
+    )
+    schema.add_argument(
+        "--out", metavar="DIR", default="schemas", help="output folder (default: %(default)s)"
+    )
+    schema.set_defaults(handler=_command_schema)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``acc-sumo`` argument parser (one sub-command per job)."""
+    parser = argparse.ArgumentParser(
+        prog="acc-sumo",
+        description="ACC co-simulation testbench: SUMO traffic, an electric-vehicle plant and "
+        "the hierarchical controllers of Wu et al. (MSSP 2024).",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in (
+        _add_run_parser,
+        _add_bench_parser,
+        _add_fuzzy_figures_parser,
+        _add_fusion_figure_parser,
+        _add_compare_parser,
+        _add_paper_parser,
+        _add_batch_parser,
+        _add_summarize_parser,
+        _add_schema_parser,
+    ):
+        add(commands)
     return parser
 
 

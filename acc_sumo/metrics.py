@@ -9,7 +9,7 @@ for comparison tables.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -46,15 +46,31 @@ def time_to_collision_s(trace: pd.DataFrame) -> np.ndarray:
     return ttc
 
 
-_MPC = MpcParams()
-MPC_BOUNDS = {
-    "dd": _MPC.dd_bounds_m,
-    "dv": _MPC.dv_bounds_mps,
-    "du": _MPC.du_bounds_mps2,
-    "u": _MPC.u_bounds_mps2,
-    "v": _MPC.v_bounds_mps,
-}
-"""The bounds of Eq. (18)-(21), used to report how far any controller's run left them."""
+def mpc_bounds(mpc: MpcParams) -> dict[str, tuple[float, float]]:
+    """The bounds of Eq. (18)-(21) of ``mpc``, by soft-limit family: how far any controller's
+    run left them is reported against the run's own MPC parameters."""
+    return {
+        "dd": mpc.dd_bounds_m,
+        "dv": mpc.dv_bounds_mps,
+        "du": mpc.du_bounds_mps2,
+        "u": mpc.u_bounds_mps2,
+        "v": mpc.v_bounds_mps,
+    }
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """What the metrics need to know of the run beyond its trace (built by the simulation from
+    the scenario and the settings)."""
+
+    step_s: float
+    """Control period, the trace's row spacing."""
+    set_speed_mps: float | None = None
+    """The driver's set speed (``[ego] set_speed_mps``), for the cruise speed error."""
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    """The run's host vehicle, for the battery energy."""
+    mpc: MpcParams = field(default_factory=MpcParams)
+    """The run's MPC parameters (its preset's), for the soft-limit bounds."""
 SOFT_LIMIT_FAMILIES = ("dd", "dv", "du", "u", "v")
 """The MPC's five soft-constraint families, Eq. (18)-(23), in slack order."""
 SLACK_ACTIVE = 1e-6
@@ -359,21 +375,17 @@ def energy_metrics(trace: pd.DataFrame, vehicle: VehicleParams) -> dict:
     }
 
 
-def run_metrics(
-    trace: pd.DataFrame,
-    step_s: float,
-    set_speed_mps: float | None = None,
-    vehicle: VehicleParams | None = None,
-) -> dict:
+def run_metrics(trace: pd.DataFrame, run: RunContext) -> dict:
     """Safety, comfort, Table 3 and energy numbers of one run (``metrics.json``).
 
     ``max_decel_mps2`` is the most negative acceleration (a negative number, as the paper
     prints it); ``min_gap_m`` and ``min_ttc_s`` are ``null`` when there never was a target
     (respectively, never a closing one); ``max_abs_jerk_mps3`` is over the whole run. The
     Table 3 keys are defined in :func:`table3_metrics`, the comfort keys in
-    :func:`comfort_metrics`, the energy keys (``vehicle``: the host's parameters, default
-    Table 2) in :func:`energy_metrics`; ``cruise_speed_error_rms_mps`` needs the set speed.
+    :func:`comfort_metrics`, the energy keys (with the run's vehicle) in
+    :func:`energy_metrics`, the soft-limit keys against the run's MPC bounds.
     """
+    step_s = run.step_s
     collided = trace["collision"].to_numpy(dtype=bool)
     modes = trace["mode"].to_numpy()
     return {
@@ -392,11 +404,11 @@ def run_metrics(
         "step_s": step_s,
         **table3_metrics(trace),
         "min_time_headway_s": min_time_headway_s(trace),
-        "cruise_speed_error_rms_mps": cruise_speed_error_rms_mps(trace, set_speed_mps),
+        "cruise_speed_error_rms_mps": cruise_speed_error_rms_mps(trace, run.set_speed_mps),
         **comfort_metrics(trace, step_s),
-        **energy_metrics(trace, vehicle or VehicleParams()),
+        **energy_metrics(trace, run.vehicle),
         **mpc_metrics(trace),
-        **limit_exceedance(trace, MPC_BOUNDS),
+        **limit_exceedance(trace, mpc_bounds(run.mpc)),
     }
 
 
@@ -485,11 +497,12 @@ METRIC_INFO: dict[str, MetricInfo] = {
     "energy_regenerated_wh": MetricInfo("battery energy regenerated", "Wh", None),
     "energy_net_wh": MetricInfo("net battery energy", "Wh", "lower"),
     "energy_per_km_wh": MetricInfo("net battery energy per km", "Wh/km", "lower"),
-    # MPC solver (solver_failures is added by the simulation, not by run_metrics).
+    # MPC solver (solver_failures and solver_holds come from the controller's counts).
     "solve_time_median_us": MetricInfo("MPC solve time, median", "us", "lower"),
     "solve_time_p99_us": MetricInfo("MPC solve time, 99th percentile", "us", "lower"),
     "solver_fallbacks": MetricInfo("MPC solver fallbacks", "", "lower"),
     "solver_failures": MetricInfo("MPC solver failures", "", "lower"),
+    "solver_holds": MetricInfo("MPC steps held at u(k-1) (both back-ends failed)", "", "lower"),
     # Soft limits: the MPC plan's slack, and every controller's applied trajectory.
     **{
         key: info
@@ -525,5 +538,5 @@ METRIC_INFO: dict[str, MetricInfo] = {
 
 Covers what :func:`run_metrics` and :func:`sensing_metrics` return, except bookkeeping numbers
 (``steps``, ``sim_time_s``, ``step_s``, ``mpc_steps``, ``sensing_reference_steps``,
-``collision_t_s``), plus the simulation's ``solver_failures``.
+``collision_t_s``), plus the controller's ``solver_failures`` and ``solver_holds``.
 """

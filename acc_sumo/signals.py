@@ -49,6 +49,18 @@ def is_whole_multiple(value: float, unit: float, tolerance: float = 1e-9) -> boo
 
 
 @dataclass(frozen=True)
+class HostState:
+    """What the host knows of its own motion at one control step (IMU and odometry)."""
+
+    x_m: float
+    """Front-bumper position along the road."""
+    v_mps: float
+    """``v_h``: host speed."""
+    a_mps2: float
+    """``a_h``: host acceleration."""
+
+
+@dataclass(frozen=True)
 class Target:
     """The in-path target as the perception layer reports it (SPEC section 9)."""
 

@@ -1,9 +1,10 @@
 """The closed loop of Fig. 1, one control step at a time.
 
-Signal flow of one step (STYLE point 2): SUMO traffic truth -> sensors -> upper controller
-(mode, spacing, follow law) -> lower controller -> plant -> SUMO (the ego is placed where the
-plant says). The control period is the scenario's ``step_s`` (= SUMO's step); the plant
-integrates with its own fixed sub-step (:attr:`SimulationSettings.plant_substep_s`).
+Signal flow of one step (STYLE point 2), :meth:`ClosedLoop.step`: SUMO traffic truth ->
+perception -> upper controller (mode, spacing, follow law) -> lower controller -> trace; then
+the plant integrates one control period and SUMO moves the traffic, with the ego placed where
+the plant says. The control period (the scenario's ``step_s`` = SUMO's step) and the plant
+sub-step are one :class:`~acc_sumo.signals.Timing`, given to every block at construction.
 """
 
 from __future__ import annotations
@@ -11,31 +12,26 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import ClassVar
 
 import pandas as pd
 
-from acc_sumo.controller import (
-    PRESETS,
-    AccController,
-    FollowLawOptions,
-    Observation,
-    make_controller,
-)
+from acc_sumo.controller import PRESETS, FollowLawOptions, UpperController, make_controller
 from acc_sumo.controller.presets import Weights
-from acc_sumo.metrics import run_metrics, sensing_metrics
+from acc_sumo.metrics import RunContext, run_metrics, sensing_metrics
 from acc_sumo.scenario import Scenario
-from acc_sumo.sensors.ideal import IdealSensor, InPathParams, in_path_vehicle
-from acc_sumo.sensors.perception import FusedPerception
-from acc_sumo.signals import TrafficTruth
+from acc_sumo.sensors import PERCEPTIONS, Perception, make_perception
+from acc_sumo.sensors.ideal import InPathParams, in_path_vehicle
+from acc_sumo.signals import HostState, Observation, Timing, TrafficTruth
 from acc_sumo.traffic.sumo import SumoTraffic
 from acc_sumo.vehicle.lower_controller import LowerController
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
 from acc_sumo.vehicle.plant import ActuatorCommand, ElectricVehiclePlant, PlantState
 
-SENSORS = ("fusion", "ideal")
+SENSORS = tuple(PERCEPTIONS)
 """Sensor options of ``acc-sumo run --sensors``: radar + camera fusion (default) or the truth."""
 END_OF_ROAD_MARGIN_M = 5.0
 """A run ends when the ego's front bumper comes this close to the end of the road."""
@@ -63,7 +59,7 @@ class SimulationSettings:
     actuators: ActuatorParams = field(default_factory=ActuatorParams)
     """Motor and brake lags and limits."""
     lower: LowerControllerParams = field(default_factory=LowerControllerParams)
-    """Lower controller gains, SPEC section 7."""
+    """Lower controller gains, paper Eq. (27)-(29)."""
     network_cache_dir: Path | None = None
     """Where built road networks are cached (default: ``~/.cache/acc-sumo/networks``)."""
     timeout_s: float | None = None
@@ -72,6 +68,10 @@ class SimulationSettings:
     def __post_init__(self) -> None:
         if self.sensors not in SENSORS:
             raise ValueError(f"unknown sensors {self.sensors!r}; choose one of {SENSORS}")
+
+    def timing(self, scenario: Scenario) -> Timing:
+        """The run's clock: the scenario's control period and this plant sub-step."""
+        return Timing(step_s=scenario.step_s, plant_substep_s=self.plant_substep_s)
 
 
 class RunTimeout(RuntimeError):
@@ -101,100 +101,182 @@ class RunResult:
         return paths
 
 
-def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> AccController:
+def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> UpperController:
     """The upper controller for a scenario's preset and the chosen follow law."""
     preset = PRESETS[scenario.preset]
     acc = replace(preset.acc, limit_to_set_speed=settings.limit_to_set_speed)
     options = FollowLawOptions(
-        step_s=scenario.step_s,
+        timing=settings.timing(scenario),
         solver=settings.solver,
         constant_weights=settings.constant_weights,
     )
     return make_controller(settings.controller, preset, options, acc)
 
 
-def run_scenario(
-    scenario: Scenario, settings: SimulationSettings | None = None, progress=None
-) -> RunResult:
-    """Simulate ``scenario`` in closed loop; ``progress`` is called with each new time."""
-    settings = settings or SimulationSettings()
-    wall_start = time.perf_counter()
-    step_s = scenario.step_s
-    in_path = InPathParams(ego_width_m=scenario.ego.width_m)
-    sensor: IdealSensor | FusedPerception = (
-        IdealSensor(in_path)
-        if settings.sensors == "ideal"
-        else FusedPerception(scenario.sensors, scenario.seed, scenario.ego.width_m)
-    )
-    upper = make_upper_controller(scenario, settings)
-    lower = LowerController(settings.vehicle, settings.lower, settings.actuators)
-    plant = ElectricVehiclePlant(settings.vehicle, settings.actuators, settings.plant_substep_s)
+class ClosedLoop:
+    """The blocks of Fig. 1 for one run, and the trace they write."""
 
-    rows: list[dict] = []
-    ended_by = "duration"
-    with SumoTraffic(scenario, settings.network_cache_dir) as traffic:
-        truth = traffic.start()
-        ego = plant.reset(scenario.ego_start_m, scenario.ego.speed_mps)
-        sensor.reset()
-        upper.reset()
-        lower.reset()
-        a_previous = ego.a_mps2
-        n_steps = round(scenario.duration_s / step_s)
+    def __init__(self, scenario: Scenario, settings: SimulationSettings) -> None:
+        self.scenario, self.settings = scenario, settings
+        self.timing = timing = settings.timing(scenario)
+        self.perception: Perception = make_perception(
+            settings.sensors, scenario.sensors, scenario.seed, scenario.ego.width_m
+        )
+        self.upper = make_upper_controller(scenario, settings)
+        self.lower = LowerController(settings.vehicle, settings.lower, settings.actuators, timing)
+        self.plant = ElectricVehiclePlant(settings.vehicle, settings.actuators, timing)
+        self.recorder = TraceRecorder(timing, InPathParams(ego_width_m=scenario.ego.width_m))
+
+    def reset(self) -> PlantState:
+        """Every block back to its start; the ego at its scenario position and speed."""
+        self.perception.reset()
+        self.upper.reset()
+        self.lower.reset()
+        ego = self.plant.reset(self.scenario.ego_start_m, self.scenario.ego.speed_mps)
+        self.recorder.reset(ego.a_mps2)
+        return ego
+
+    def step(self, truth: TrafficTruth, ego: PlantState) -> tuple[ActuatorCommand, dict]:
+        """One control step in the order of Fig. 1: truth -> perception -> upper -> lower."""
+        host = HostState(x_m=ego.x_m, v_mps=ego.v_mps, a_mps2=ego.a_mps2)
+        target = self.perception.observe(truth, host)
+        set_speed = self.scenario.ego.set_speed_mps
+        observation = Observation(truth.t_s, host.v_mps, host.a_mps2, set_speed, target)
+        a_des = self.upper.step(observation)
+        command = self.lower.step(a_des, host.v_mps, host.a_mps2)
+        row = self.recorder.record(truth, ego, a_des, command, self.upper, self.perception)
+        return command, row
+
+    def run(self, traffic: SumoTraffic, progress: Callable[[float], None] | None) -> str:
+        """Step until the scenario's end, a collision or the road's end; how it ended."""
+        deadline = _Deadline(self.settings.timeout_s)
+        truth, ego = traffic.start(), self.reset()
+        n_steps = round(self.scenario.duration_s / self.timing.step_s)
         for k in range(n_steps + 1):
-            observation = Observation(
-                t_s=truth.t_s,
-                v_ego_mps=ego.v_mps,
-                a_ego_mps2=ego.a_mps2,
-                set_speed_mps=scenario.ego.set_speed_mps,
-                target=sensor.observe(truth, ego.x_m, ego.v_mps),
-            )
-            a_des = upper.step(observation)
-            command = lower.step(a_des, ego.v_mps, ego.a_mps2, step_s)
-            row = _trace_row(truth, ego, a_des, command, upper, in_path, a_previous, step_s)
-            row.update(_sensing_row(truth, row["target_id"], sensor))
-            rows.append(row)
-            a_previous = ego.a_mps2
+            command, row = self.step(truth, ego)
             if progress is not None:
                 progress(truth.t_s)
-            if row["collision"]:
-                ended_by = "collision"
-                break
-            if ego.x_m >= scenario.road.length_m - END_OF_ROAD_MARGIN_M:
-                ended_by = "end_of_road"
-                break
-            if k == n_steps:
-                break
-            if settings.timeout_s is not None and (
-                time.perf_counter() - wall_start > settings.timeout_s
-            ):
-                raise RunTimeout(
-                    f"run exceeded its {settings.timeout_s:g} s limit at t = {truth.t_s:g} s"
-                )
-            ego = plant.step(command, step_s)
+            ended_by = self._ended_by(row, ego, last_step=k == n_steps)
+            if ended_by is not None:
+                return ended_by
+            deadline.check(truth.t_s)
+            ego = self.plant.step(command)
             truth = traffic.step(ego.x_m, ego.v_mps)
+        return "duration"
 
-    trace = pd.DataFrame(rows)
-    metrics = run_metrics(trace, step_s)
-    metrics.update(sensing_metrics(trace))
-    metrics.update({f"dropped_{reason}": n for reason, n in sensor.counts().items()})
-    metrics.update(
-        {
-            "solver_failures": getattr(upper.follow_law, "failures", 0),
+    def _ended_by(self, row: dict, ego: PlantState, last_step: bool) -> str | None:
+        if row["collision"]:
+            return "collision"
+        if ego.x_m >= self.scenario.road.length_m - END_OF_ROAD_MARGIN_M:
+            return "end_of_road"
+        return "duration" if last_step else None
+
+    def metrics(self, trace: pd.DataFrame, ended_by: str, wall_time_s: float) -> dict:
+        """``metrics.json`` of the run: the trace's metrics and the blocks' own counters."""
+        scenario, settings = self.scenario, self.settings
+        context = RunContext(
+            step_s=self.timing.step_s,
+            set_speed_mps=scenario.ego.set_speed_mps,
+            vehicle=settings.vehicle,
+            mpc=PRESETS[scenario.preset].mpc,
+        )
+        return {
+            **run_metrics(trace, context),
+            **sensing_metrics(trace),
+            **{f"dropped_{reason}": n for reason, n in self.perception.counts().items()},
+            **self.upper.counts(),
             "ended_by": ended_by,
             "controller": settings.controller,
             "sensors": settings.sensors,
             "preset": scenario.preset,
             "scenario": scenario.title,
-            "wall_time_s": time.perf_counter() - wall_start,
+            "wall_time_s": wall_time_s,
         }
-    )
+
+
+def run_scenario(
+    scenario: Scenario,
+    settings: SimulationSettings | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> RunResult:
+    """Simulate ``scenario`` in closed loop; ``progress`` is called with each new time."""
+    settings = settings or SimulationSettings()
+    wall_start = time.perf_counter()
+    loop = ClosedLoop(scenario, settings)
+    with SumoTraffic(scenario, settings.network_cache_dir) as traffic:
+        ended_by = loop.run(traffic, progress)
+    trace = loop.recorder.table()
+    metrics = loop.metrics(trace, ended_by, time.perf_counter() - wall_start)
     return RunResult(trace=trace, metrics=metrics)
 
 
-def _sensing_row(
-    truth: TrafficTruth, target_id: str, sensor: IdealSensor | FusedPerception
-) -> dict:
-    """Truth of the sensing reference object and what the sensors reported for it.
+class _Deadline:
+    """The wall-clock limit of a run (``None``: no limit)."""
+
+    def __init__(self, timeout_s: float | None) -> None:
+        self.timeout_s = timeout_s
+        self.start = time.perf_counter()
+
+    def check(self, t_s: float) -> None:
+        if self.timeout_s is not None and time.perf_counter() - self.start > self.timeout_s:
+            raise RunTimeout(f"run exceeded its {self.timeout_s:g} s limit at t = {t_s:g} s")
+
+
+class TraceRecorder:
+    """The tidy trace: one row per control step, columns named by signal and unit."""
+
+    def __init__(self, timing: Timing, in_path: InPathParams) -> None:
+        self.timing = timing
+        self.in_path = in_path
+        self.reset(0.0)
+
+    def reset(self, a_start_mps2: float) -> None:
+        self.rows: list[dict] = []
+        self._a_previous = a_start_mps2
+
+    def table(self) -> pd.DataFrame:
+        return pd.DataFrame(self.rows)
+
+    def record(
+        self,
+        truth: TrafficTruth,
+        ego: PlantState,
+        a_des: float,
+        command: ActuatorCommand,
+        upper: UpperController,
+        perception: Perception,
+    ) -> dict:
+        """Append and return the row at ``truth.t_s``: true world, controller, commands."""
+        target = in_path_vehicle(truth, self.in_path)
+        gap = target.gap_m if target is not None else math.nan
+        row = {
+            "t_s": truth.t_s,
+            "x_ego_m": ego.x_m,
+            "x_ego_sumo_m": truth.x_ego_m,
+            "v_ego_mps": ego.v_mps,
+            "a_ego_mps2": ego.a_mps2,
+            "jerk_mps3": (ego.a_mps2 - self._a_previous) / self.timing.step_s,
+            "a_des_mps2": a_des,
+            "target_id": target.id if target is not None else "",
+            "gap_m": gap,
+            "v_lead_mps": target.v_mps if target is not None else math.nan,
+            "a_lead_mps2": target.a_mps2 if target is not None else math.nan,
+            "lateral_lead_m": target.lateral_m if target is not None else math.nan,
+            **upper.log(),
+            "torque_nm": command.torque_nm,
+            "torque_actual_nm": ego.torque_nm,
+            "brake_pressure": command.brake_pressure_kpa,
+            "actuator": command.actuator,
+            "collision": bool(truth.collisions) or (target is not None and gap <= 0.0),
+            **_sensing_columns(truth, target.id if target is not None else "", perception),
+        }
+        self.rows.append(row)
+        self._a_previous = ego.a_mps2
+        return row
+
+
+def _sensing_columns(truth: TrafficTruth, target_id: str, perception: Perception) -> dict:
+    """Truth of the sensing reference object and what the perception reported for it.
 
     The reference is the first pedestrian when the scenario has one (the paper's fusion
     experiment), else the true in-path target.
@@ -205,40 +287,5 @@ def _sensing_row(
         "ref_id": reference.id if reference is not None else "",
         "ref_x_m": reference.gap_m if reference is not None else math.nan,
         "ref_y_m": reference.lateral_m if reference is not None else math.nan,
-        **sensor.log(reference),
-    }
-
-
-def _trace_row(
-    truth: TrafficTruth,
-    ego: PlantState,
-    a_des: float,
-    command: ActuatorCommand,
-    upper: AccController,
-    in_path: InPathParams,
-    a_previous: float,
-    step_s: float,
-) -> dict:
-    """One tidy trace row at ``truth.t_s``: true world, what the controller used, commands."""
-    target = in_path_vehicle(truth, in_path)
-    gap = target.gap_m if target is not None else math.nan
-    return {
-        "t_s": truth.t_s,
-        "x_ego_m": ego.x_m,
-        "x_ego_sumo_m": truth.x_ego_m,
-        "v_ego_mps": ego.v_mps,
-        "a_ego_mps2": ego.a_mps2,
-        "jerk_mps3": (ego.a_mps2 - a_previous) / step_s,
-        "a_des_mps2": a_des,
-        "target_id": target.id if target is not None else "",
-        "gap_m": gap,
-        "v_lead_mps": target.v_mps if target is not None else math.nan,
-        "a_lead_mps2": target.a_mps2 if target is not None else math.nan,
-        "lateral_lead_m": target.lateral_m if target is not None else math.nan,
-        **upper.log(),
-        "torque_nm": command.torque_nm,
-        "torque_actual_nm": ego.torque_nm,
-        "brake_pressure": command.brake_pressure_kpa,
-        "actuator": command.actuator,
-        "collision": bool(truth.collisions) or (target is not None and gap <= 0.0),
+        **perception.log(reference),
     }

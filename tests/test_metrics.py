@@ -16,6 +16,7 @@ from acc_sumo.metrics import (
     SENSING_SOURCES,
     SOFT_LIMIT_FAMILIES,
     MetricInfo,
+    RunContext,
     comfort_metrics,
     cruise_speed_error_rms_mps,
     driving_period,
@@ -32,8 +33,8 @@ from acc_sumo.vehicle.params import VehicleParams
 NO_INFO_KEYS = {"steps", "sim_time_s", "step_s", "mpc_steps", "sensing_reference_steps"}
 """Numeric bookkeeping keys that a comparison table does not show (counts of steps, the time
 base); ``collision_t_s`` is also left out (when, not how well)."""
-SIMULATION_ONLY_KEYS = {"solver_failures"}
-"""Keys with info that the simulation, not run_metrics, adds to metrics.json."""
+SIMULATION_ONLY_KEYS = {"solver_failures", "solver_holds"}
+"""Keys with info that the controller's counts, not run_metrics, add to metrics.json."""
 
 
 def make_trace(v, a=None, step_s=1.0, **columns) -> pd.DataFrame:
@@ -243,20 +244,20 @@ def test_energy_none_cases():
 
 def test_limit_exceedance_skips_steps_without_the_signal():
     trace = make_trace([1.0] * 3, dd_m=[np.nan, -30.0, 1.0], dv_mps=np.nan)
-    metrics = run_metrics(trace, 1.0)
+    metrics = run_metrics(trace, RunContext(step_s=1.0))
     assert metrics["exceed_dd_fraction"] == 0.5
     assert metrics["exceed_dv_fraction"] is None and metrics["exceed_dv_max"] is None
 
 
 def test_run_metrics_keeps_its_keys_and_adds_the_new_ones():
     trace = make_trace(STOP_V, STOP_A, gap_m=np.linspace(14.0, 8.0, 9), dd_m=0.0, dv_mps=0.0)
-    old_style = run_metrics(trace, 1.0)
+    old_style = run_metrics(trace, RunContext(step_s=1.0))
     assert {"collision", "min_gap_m", "min_ttc_s", "max_decel_mps2", "mode_switches"} <= set(
         old_style
     )
     assert {f"exceed_{family}_fraction" for family in SOFT_LIMIT_FAMILIES} <= set(old_style)
     assert set(PAPER_TABLE3_KEYS) <= set(old_style)
-    assert old_style["cruise_speed_error_rms_mps"] is None
+    assert old_style["cruise_speed_error_rms_mps"] is None  # no set speed in the context
     assert old_style["max_abs_jerk_mps3"] == 1.0
     json.dumps(old_style, allow_nan=False)
 
@@ -271,7 +272,8 @@ def test_metric_info_covers_every_numeric_metric_of_an_mpc_fusion_run():
     trace.loc[:9, "mode"] = "cruise"
     trace.loc[:9, ["dd_m", "dv_mps"]] = np.nan
     trace = add_mpc_and_fusion(trace)
-    metrics = {**run_metrics(trace, 0.1, set_speed_mps=15.0), **sensing_metrics(trace)}
+    context = RunContext(step_s=0.1, set_speed_mps=15.0)
+    metrics = {**run_metrics(trace, context), **sensing_metrics(trace)}
     json.dumps(metrics, allow_nan=False)
     numeric = {
         key

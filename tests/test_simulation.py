@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
-from shipped_runs import SHIPPED, shipped_run
+from shipped_runs import SCENARIOS, SHIPPED, shipped_run
 
+from acc_sumo.controller import PRESETS
 from acc_sumo.controller.lqr import LqrParams, lqr_gain
+from acc_sumo.controller.model import FollowingModelParams
 from acc_sumo.controller.spacing import SpacingParams
-from acc_sumo.scenario import parse_scenario
+from acc_sumo.metrics import energy_metrics, limit_exceedance, mpc_bounds
+from acc_sumo.scenario import load_scenario, parse_scenario
 from acc_sumo.simulation import SimulationSettings, run_scenario
+from acc_sumo.vehicle.params import VehicleParams
 
 REQUIRED_COLUMNS = [
     "t_s",
@@ -46,7 +52,7 @@ def test_lqr_a_des_on_the_trace_is_minus_k_x():
     trace = shipped_run("cut_in/paper_fig7.toml").trace
     follow = trace[trace["mode"] == "follow"]
     x = follow[["dd_m", "dv_mps", "a_ego_mps2"]].to_numpy()
-    expected = -x @ lqr_gain(LqrParams())
+    expected = -x @ lqr_gain(LqrParams(), FollowingModelParams())
     np.testing.assert_allclose(follow["a_des_mps2"], expected, atol=1e-9)
     assert len(follow) > 200
 
@@ -132,3 +138,41 @@ def test_a_run_over_its_wall_clock_limit_stops_with_run_timeout():
         ).metrics["ended_by"]
         == "duration"
     )
+
+
+def test_fig7_metrics_carry_the_cruise_speed_error():
+    """Fig. 7 starts with 7 s of cruise toward the 25 m/s set speed: the error is a number."""
+    result = shipped_run("cut_in/paper_fig7.toml")
+    trace = result.trace
+    cruise = trace[trace["mode"] == "cruise"]
+    expected = float(np.sqrt(np.mean((cruise["v_ego_mps"] - 25.0) ** 2)))
+    assert result.metrics["cruise_speed_error_rms_mps"] == pytest.approx(expected)
+    assert result.metrics["cruise_speed_error_rms_mps"] > 1.0
+
+
+def test_energy_metrics_use_the_runs_vehicle():
+    scenario = load_scenario(SCENARIOS / "cut_in/paper_fig7.toml")
+    vehicle = replace(VehicleParams(), drivetrain_efficiency=0.6)
+    settings = SimulationSettings(sensors="ideal", vehicle=vehicle)
+    result = run_scenario(replace(scenario, duration_s=3.0), settings)
+    own = energy_metrics(result.trace, vehicle)["energy_drawn_wh"]
+    default = energy_metrics(result.trace, VehicleParams())["energy_drawn_wh"]
+    assert result.metrics["energy_drawn_wh"] == pytest.approx(own)
+    assert own != pytest.approx(default)
+
+
+def test_soft_limit_bounds_are_the_runs_mpc_parameters(monkeypatch):
+    """The exceedance metrics measure the run against its own preset's Eq. (18)-(21) bounds."""
+    preset = PRESETS["simulation"]
+    tight = replace(preset, mpc=replace(preset.mpc, u_bounds_mps2=(-0.5, 0.5)))
+    monkeypatch.setitem(PRESETS, "simulation", tight)
+    result = shipped_run_fresh("cut_in/paper_fig7.toml", "constant")
+    expected = limit_exceedance(result.trace, mpc_bounds(tight.mpc))
+    assert result.metrics["exceed_u_max"] == pytest.approx(expected["exceed_u_max"])
+    loose = limit_exceedance(result.trace, mpc_bounds(preset.mpc))
+    assert result.metrics["exceed_u_max"] > (loose["exceed_u_max"] or 0.0)
+
+
+def shipped_run_fresh(relative: str, controller: str):
+    scenario = load_scenario(SCENARIOS / relative)
+    return run_scenario(scenario, SimulationSettings(controller=controller, sensors="ideal"))

@@ -3,28 +3,32 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field
 
 from acc_sumo.controller.acc import AccController, AccParams
 from acc_sumo.controller.base import FollowLaw, FollowState, UpperController
 from acc_sumo.controller.fuzzy import FuzzyWeightScheduler
 from acc_sumo.controller.lqr import LqrFollowLaw
 from acc_sumo.controller.mpc import DEFAULT_BACKEND, MpcFollowLaw
-from acc_sumo.controller.presets import PRESETS, ControllerPreset, Weights
+from acc_sumo.controller.presets import PRESET_NAMES, PRESETS, ControllerPreset, Weights
 from acc_sumo.controller.qp import BACKENDS
-from acc_sumo.signals import Observation, Target
+from acc_sumo.signals import Observation, Target, Timing
 
 
 @dataclass(frozen=True)
 class FollowLawOptions:
     """Choices a user can make on top of a preset (``acc-sumo run`` flags)."""
 
-    step_s: float
-    """Control period (the scenario's ``step_s``); also the MPC's ``T_s``."""
+    timing: Timing = field(default_factory=Timing)
+    """The run's control period (also the MPC's ``T_s``) and plant sub-step."""
     solver: str | None = None
     """QP back-end of the MPCs (``None``: the MPC's default)."""
     constant_weights: Weights | None = None
     """Override of the constant MPC's ``(Q_d, Q_v, Q_a)`` (``None``: the preset's)."""
+
+
+def _lqr(preset: ControllerPreset, options: FollowLawOptions) -> FollowLaw:
+    return LqrFollowLaw(preset.lqr, preset.model)
 
 
 def _constant_mpc(preset: ControllerPreset, options: FollowLawOptions) -> FollowLaw:
@@ -44,12 +48,12 @@ def _dynamic_mpc(preset: ControllerPreset, options: FollowLawOptions) -> FollowL
 
 
 def _mpc(preset, options, weights, name) -> FollowLaw:
-    params = replace(preset.mpc, step_s=options.step_s)
-    return MpcFollowLaw(params, weights, backend=options.solver or DEFAULT_BACKEND, name=name)
+    backend = options.solver or DEFAULT_BACKEND
+    return MpcFollowLaw(preset.mpc, weights, backend, name, preset.model, options.timing)
 
 
 FOLLOW_LAWS: dict[str, Callable[[ControllerPreset, FollowLawOptions], FollowLaw]] = {
-    "lqr": lambda preset, options: LqrFollowLaw(preset.lqr),
+    "lqr": _lqr,
     "constant": _constant_mpc,
     "dynamic": _dynamic_mpc,
 }
@@ -61,18 +65,21 @@ SOLVERS = tuple(BACKENDS)
 def make_controller(
     name: str,
     preset: ControllerPreset,
-    options: FollowLawOptions,
+    options: FollowLawOptions | None = None,
     acc: AccParams | None = None,
 ) -> AccController:
     """The complete upper controller with follow law ``name`` (a key of FOLLOW_LAWS)."""
     if name not in FOLLOW_LAWS:
         raise KeyError(f"unknown controller {name!r}; choose one of {sorted(FOLLOW_LAWS)}")
-    return AccController(FOLLOW_LAWS[name](preset, options), options.step_s, acc or preset.acc)
+    options = options or FollowLawOptions()
+    law = FOLLOW_LAWS[name](preset, options)
+    return AccController(law, options.timing, acc or preset.acc)
 
 
 __all__ = [
     "FOLLOW_LAWS",
     "PRESETS",
+    "PRESET_NAMES",
     "SOLVERS",
     "AccController",
     "AccParams",

@@ -9,15 +9,14 @@ from acc_sumo.controller.base import FollowLaw, FollowState
 from acc_sumo.controller.cruise import CruiseParams, cruise_acceleration_mps2
 from acc_sumo.controller.modes import ModeSwitch, ModeSwitchParams
 from acc_sumo.controller.spacing import SpacingParams, safe_spacing_m
-from acc_sumo.signals import Observation, Target
+from acc_sumo.kinematics import predict_until_stop
+from acc_sumo.signals import Observation, Target, Timing
 
 
 @dataclass(frozen=True)
 class AccParams:
     """Settings of the upper level that do not depend on the follow law."""
 
-    spacing: SpacingParams = field(default_factory=SpacingParams)
-    """Safe spacing policy, Eq. (2)."""
     cruise: CruiseParams = field(default_factory=CruiseParams)
     """CC-mode law."""
     modes: ModeSwitchParams = field(default_factory=ModeSwitchParams)
@@ -39,12 +38,22 @@ class AccParams:
 class AccController:
     """Upper controller honouring the ``UpperController`` contract of ``controller.base``."""
 
-    def __init__(self, follow_law: FollowLaw, step_s: float, params: AccParams | None = None):
+    def __init__(
+        self,
+        follow_law: FollowLaw,
+        timing: Timing | None = None,
+        params: AccParams | None = None,
+    ):
         self.follow_law = follow_law
-        self.step_s = step_s
+        self.timing = timing or Timing()
         self.params = params or AccParams()
         self.modes = ModeSwitch(self.params.modes)
         self.reset()
+
+    @property
+    def spacing(self) -> SpacingParams:
+        """Eq. (2), read from the follow law's prediction model: one home for tau1, tau2, l."""
+        return self.follow_law.model.spacing
 
     @property
     def name(self) -> str:
@@ -74,10 +83,10 @@ class AccController:
             observation.v_ego_mps,
             observation.set_speed_mps,
             self.a_des_previous_mps2,
-            self.step_s,
+            self.timing.step_s,
         )
         if mode == "follow" and target is not None:
-            d_safe = safe_spacing_m(self.params.spacing, observation.v_ego_mps, target.v_lead_mps)
+            d_safe = safe_spacing_m(self.spacing, observation.v_ego_mps, target.v_lead_mps)
             state = FollowState(
                 dd_m=target.gap_m - d_safe,
                 dv_mps=target.v_lead_mps - observation.v_ego_mps,
@@ -126,11 +135,14 @@ class AccController:
         last = self._held_target
         if last is None:
             return None
-        dt = self.step_s
-        v_lead = max(0.0, last.v_lead_mps + last.a_lead_mps2 * dt)
-        gap = last.gap_m + (0.5 * (last.v_lead_mps + v_lead) - observation.v_ego_mps) * dt
-        return replace(last, gap_m=gap, v_lead_mps=v_lead)
+        dt = self.timing.step_s
+        gap, v_lead = predict_until_stop(last.gap_m, last.v_lead_mps, last.a_lead_mps2, dt)
+        return replace(last, gap_m=gap - observation.v_ego_mps * dt, v_lead_mps=v_lead)
 
     def log(self) -> dict[str, float | str]:
         """Mode, spacing terms and the follow law's own signals of the last step."""
         return dict(self._log)
+
+    def counts(self) -> dict[str, int]:
+        """The follow law's counters (solver failures, holds)."""
+        return self.follow_law.counts()

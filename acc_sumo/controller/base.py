@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
+from acc_sumo.controller.model import FollowingModelParams
 from acc_sumo.signals import Observation
 
 
@@ -41,11 +42,16 @@ class UpperController(Protocol):
     def log(self) -> dict[str, float | str]:
         """Signals of the last step to record in the trace (e.g. mode, weights)."""
 
+    def counts(self) -> dict[str, int]:
+        """Event counters of the run so far (e.g. ``solver_failures``), for the metrics."""
+
 
 class FollowLaw(Protocol):
     """A following (FC mode) law acting on the state of Eq. (9)-(10)."""
 
     name: str
+    model: FollowingModelParams
+    """The prediction model (Eq. 10) the law was designed for; it holds the spacing policy."""
 
     def reset(self) -> None:
         """Forget all internal state."""
@@ -55,3 +61,6 @@ class FollowLaw(Protocol):
 
     def log(self) -> dict[str, float | str]:
         """Signals of the last step to record (e.g. the MPC weights)."""
+
+    def counts(self) -> dict[str, int]:
+        """Event counters of the run so far (e.g. solver failures, fallbacks)."""

@@ -6,7 +6,7 @@ Eq. (9)-(10); the paper prints ``K = [-0.1826, -0.4586, 0.3816]`` and the test c
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
@@ -23,13 +23,12 @@ class LqrParams:
     """``Q_L = diag(1, 1, 1)`` on ``[dd, dv, a_h]``."""
     input_weight: float = 30.0
     """``R_L = 30`` on ``a_des``."""
-    model: FollowingModelParams = field(default_factory=FollowingModelParams)
-    """The prediction model the gain is computed for (Eq. 10)."""
 
 
-def lqr_gain(params: LqrParams) -> np.ndarray:
-    """Return ``K`` (shape (3,)) of ``u* = -K x`` from the continuous-time Riccati equation."""
-    a, b, _g = continuous_model(params.model)
+def lqr_gain(params: LqrParams, model: FollowingModelParams) -> np.ndarray:
+    """Return ``K`` (shape (3,)) of ``u* = -K x`` from the continuous-time Riccati equation
+    for the prediction model ``model`` (Eq. 10)."""
+    a, b, _g = continuous_model(model)
     q = np.diag(params.state_weights)
     r = np.array([[params.input_weight]])
     p = scipy.linalg.solve_continuous_are(a, b, q, r)
@@ -41,9 +40,12 @@ class LqrFollowLaw:
 
     name = "lqr"
 
-    def __init__(self, params: LqrParams | None = None) -> None:
+    def __init__(
+        self, params: LqrParams | None = None, model: FollowingModelParams | None = None
+    ) -> None:
         self.params = params or LqrParams()
-        self.gain = lqr_gain(self.params)
+        self.model = model or FollowingModelParams()
+        self.gain = lqr_gain(self.params, self.model)
 
     def reset(self) -> None:
         """The LQR is static: nothing to reset."""
@@ -56,3 +58,7 @@ class LqrFollowLaw:
     def log(self) -> dict[str, float | str]:
         """The LQR has no time-varying internals."""
         return {}
+
+    def counts(self) -> dict[str, int]:
+        """The LQR has no solver: it never fails and never holds."""
+        return {"solver_failures": 0, "solver_holds": 0}

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -24,6 +24,7 @@ import numpy as np
 from acc_sumo.controller.base import FollowState
 from acc_sumo.controller.model import FollowingModelParams, continuous_model
 from acc_sumo.controller.qp import BACKENDS, QpBackend, QpSolution
+from acc_sumo.signals import Timing
 
 SLACK_FAMILIES: tuple[str, ...] = ("dd", "dv", "du", "u", "v")
 """The five softened constraint families of Eq. (18)-(21), in the order of ``eps``."""
@@ -35,9 +36,6 @@ DEFAULT_BACKEND = "daqp"
 class MpcParams:
     """Parameters of the MPC, Eq. (13)-(24)."""
 
-    step_s: float = 0.05
-    """``T_s``: discretisation and control period (Eq. 14). Open in the paper; 0.05 s matches the
-    20 Hz radar."""
     horizon_steps: int = 20
     """``N_p``: prediction horizon in steps (Eq. 16)."""
     control_steps: int = 3
@@ -61,12 +59,8 @@ class MpcParams:
     """Bounds on the input ``u = a_des`` over the control horizon (Eq. 20, ``a_min``/``a_max``)."""
     v_bounds_mps: tuple[float, float] = (0.0, 40.0)
     """Bounds on the predicted host speed ``v_h`` (Eq. 21)."""
-    model: FollowingModelParams = field(default_factory=FollowingModelParams)
-    """The prediction model, Eq. (9)-(10)."""
 
     def __post_init__(self) -> None:
-        if not self.step_s > 0:
-            raise ValueError(f"T_s must be positive: {self.step_s}")
         if not 1 <= self.control_steps <= self.horizon_steps:
             raise ValueError(f"need 1 <= N_c <= N_p: {self.control_steps}, {self.horizon_steps}")
         if not (self.jerk_weight > 0 and self.slack_weight > 0):
@@ -117,15 +111,22 @@ class MpcProblem:
     ``v_h(k+i)`` for ``i = 1..N_p``.
     """
 
-    def __init__(self, params: MpcParams | None = None) -> None:
+    def __init__(
+        self,
+        params: MpcParams | None = None,
+        model: FollowingModelParams | None = None,
+        timing: Timing | None = None,
+    ) -> None:
         self.params = p = params or MpcParams()
-        n_p, n_c, ts = p.horizon_steps, p.control_steps, p.step_s
+        self.model = model or FollowingModelParams()
+        self.timing = timing or Timing()
+        n_p, n_c, ts = p.horizon_steps, p.control_steps, self.timing.step_s
         self.n_du = n_c
         self.n_eps = len(SLACK_FAMILIES)
         self.n_x = n_c + self.n_eps
 
         # Eq. (14): forward Euler.
-        a_a, b_a, g_a = continuous_model(p.model)
+        a_a, b_a, g_a = continuous_model(self.model)
         a_b = np.eye(3) + a_a * ts
         b_b = (b_a * ts).ravel()
         g_b = (g_a * ts).ravel()
@@ -312,13 +313,16 @@ class MpcFollowLaw:
         weights: Callable[[FollowState], tuple[float, float, float]],
         backend: str = DEFAULT_BACKEND,
         name: str = "mpc",
+        model: FollowingModelParams | None = None,
+        timing: Timing | None = None,
     ) -> None:
         if backend not in BACKENDS:
             raise KeyError(f"unknown QP back-end {backend!r}; choose one of {sorted(BACKENDS)}")
         self.params = params
         self.weights = weights
         self.name = name
-        self.problem = MpcProblem(params)
+        self.problem = MpcProblem(params, model, timing)
+        self.model = self.problem.model
         self.backend_names = (backend, next(b for b in BACKENDS if b != backend))
         self.failures = 0
         self.holds = 0
@@ -389,3 +393,7 @@ class MpcFollowLaw:
             "solver_fallback": int(last.fallback) if last is not None else 0,
             **{f"slack_{family}": slacks[family] for family in SLACK_FAMILIES},
         }
+
+    def counts(self) -> dict[str, int]:
+        """Steps whose primary back-end failed, and steps held at ``u(k-1)``."""
+        return {"solver_failures": self.failures, "solver_holds": self.holds}

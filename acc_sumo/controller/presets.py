@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from acc_sumo.controller.acc import AccParams
 from acc_sumo.controller.fuzzy import FuzzyParams
 from acc_sumo.controller.lqr import LqrParams
+from acc_sumo.controller.model import FollowingModelParams
 from acc_sumo.controller.mpc import MpcParams
 
 Weights = tuple[float, float, float]
@@ -30,8 +31,11 @@ class ControllerPreset:
     fuzzy_gains: Weights
     """``(theta_d, theta_v, theta_a)`` of Eq. (25): 5/5/5 in simulation, 10/10/20 in the
     experiment."""
+    model: FollowingModelParams = field(default_factory=FollowingModelParams)
+    """The one home of ``tau1, tau2, l`` (Eq. 2) and ``K_L, T_L`` (Eq. 9): the ACC's spacing,
+    the LQR and the MPC all read it (identical in both presets)."""
     acc: AccParams = field(default_factory=AccParams)
-    """Spacing, cruise law and mode switch (identical in both presets)."""
+    """Cruise law, mode switch and standstill hold (identical in both presets)."""
     lqr: LqrParams = field(default_factory=LqrParams)
     """LQR weights, Eq. (11) (identical in both presets: the paper gives one LQR)."""
     mpc: MpcParams = field(default_factory=MpcParams)
@@ -56,3 +60,5 @@ PRESETS: dict[str, ControllerPreset] = {
         name="experiment", constant_weights=(10.0, 10.0, 10.0), fuzzy_gains=(10.0, 10.0, 20.0)
     ),
 }
+PRESET_NAMES: tuple[str, ...] = tuple(PRESETS)
+"""The names a scenario's ``preset`` key accepts (defined once, here)."""

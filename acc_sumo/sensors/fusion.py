@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from acc_sumo.kinematics import predict_constant_acceleration
 from acc_sumo.sensors.types import FusedObject, SensorName, Track
 from acc_sumo.signals import Target
 
@@ -340,8 +341,14 @@ class DecisionFusion:
             return held.tracks
         if abs(t_ref - held.data_s) > self.params.max_age_s:
             return ()
+        # Eq. (5) at constant speed (a = 0): a camera track is carried to the radar's time.
         return tuple(
-            replace(t, t_s=t_ref, x_m=t.x_m + t.vx_mps * (t_ref - t.t_s), predicted=True)
+            replace(
+                t,
+                t_s=t_ref,
+                x_m=predict_constant_acceleration(t.x_m, t.vx_mps, 0.0, t_ref - t.t_s)[0],
+                predicted=True,
+            )
             for t in held.tracks
         )
 

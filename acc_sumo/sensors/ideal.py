@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from acc_sumo.signals import Target, TrafficTruth, VehicleTruth
+from acc_sumo.signals import HostState, Target, TrafficTruth, VehicleTruth
 
 
 @dataclass(frozen=True)
@@ -66,11 +66,11 @@ class IdealSensor:
             "v_rel_meas_mps": last.v_mps - self._v_ego_mps if last is not None else math.nan,
         }
 
-    def observe(self, truth: TrafficTruth, x_ego_m: float, v_ego_mps: float) -> Target | None:
+    def observe(self, truth: TrafficTruth, host: HostState) -> Target | None:
         """The true in-path target, or ``None`` when the path is free."""
         vehicle = in_path_vehicle(truth, self.params)
         self._last = vehicle
-        self._v_ego_mps = v_ego_mps
+        self._v_ego_mps = host.v_mps
         if vehicle is None:
             return None
         return Target(

@@ -22,7 +22,7 @@ from acc_sumo.sensors.preprocess import PreprocessParams, TrackPreprocessor
 from acc_sumo.sensors.radar import RadarModel
 from acc_sumo.sensors.settings import SensorSettings, camera_for_weather, radar_for_weather
 from acc_sumo.sensors.types import SceneObject, SensorFrame, Track
-from acc_sumo.signals import Target, TrafficTruth, VehicleTruth
+from acc_sumo.signals import HostState, Target, TrafficTruth, VehicleTruth
 
 MATCH_RADIUS_M = 3.0
 """A sensor's estimate counts as "of the reference object" within this distance (logging only)."""
@@ -137,11 +137,11 @@ class FusedPerception:
             model, TrackPreprocessor(name, params), sensor.period_s, sensor.latency_s
         )
 
-    def observe(self, truth: TrafficTruth, x_ego_m: float, v_ego_mps: float) -> Target | None:
+    def observe(self, truth: TrafficTruth, host: HostState) -> Target | None:
         """Sense, preprocess and fuse; the ACC target of this control step."""
-        self.v_ego_mps = v_ego_mps
+        self.v_ego_mps = v_ego_mps = host.v_mps
         objects = scene_objects(truth, v_ego_mps)
-        objects += roadside_clutter(x_ego_m, v_ego_mps, self.settings.radar)
+        objects += roadside_clutter(host.x_m, v_ego_mps, self.settings.radar)
         for chain in (self.radar, self.camera):
             chain.sample(truth.t_s, objects)
         radar_tracks = self.radar.deliver(truth.t_s)

@@ -54,6 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from acc_sumo.kinematics import predict_constant_acceleration
 from acc_sumo.sensors.types import Detection, SensorFrame, SensorName, Track
 
 COUNT_REASONS = ("nan", "empty", "gated", "duplicate_id", "out_of_order")
@@ -198,14 +199,10 @@ class _History:
 
     def predict(self, t_s: float, period_s: float) -> _Sample:
         """Eq. (5): the latest sample propagated one cycle at constant acceleration."""
-        last, a, T = self.samples[-1], self.ax_mps2, period_s
-        return _Sample(
-            t_s=t_s,
-            x_m=last.x_m + last.vx_mps * T + 0.5 * a * T**2,
-            y_m=last.y_m + self.vy_mps * T,
-            vx_mps=last.vx_mps + a * T,
-            predicted=True,
-        )
+        last = self.samples[-1]
+        x_m, vx_mps = predict_constant_acceleration(last.x_m, last.vx_mps, self.ax_mps2, period_s)
+        y_m = last.y_m + self.vy_mps * period_s
+        return _Sample(t_s=t_s, x_m=x_m, y_m=y_m, vx_mps=vx_mps, predicted=True)
 
 
 def _slope(t: np.ndarray, values: np.ndarray) -> float:
@@ -316,12 +313,10 @@ class TrackPreprocessor:
         dt = current.t_s - previous.t_s
         expected = (previous.x_m, previous.y_m, previous.vx_mps)
         if p.step_from_motion:
-            a = history.ax_mps2
-            expected = (
-                previous.x_m + previous.vx_mps * dt + 0.5 * a * dt**2,
-                previous.y_m + history.vy_mps * dt,
-                previous.vx_mps + a * dt,
+            x_m, vx_mps = predict_constant_acceleration(
+                previous.x_m, previous.vx_mps, history.ax_mps2, dt
             )
+            expected = (x_m, previous.y_m + history.vy_mps * dt, vx_mps)
         return (
             abs(current.x_m - expected[0]) < p.max_step_long_m
             and abs(current.y_m - expected[1]) < p.max_step_lat_m
@@ -395,10 +390,8 @@ class TrackPreprocessor:
         y = np.array([s.y_m for s in samples])
         vx = np.array([s.vx_mps for s in samples])
         if self.params.lag_free_mean:  # each sample carried to t_last with the track's motion
-            a = history.ax_mps2
-            x = x + vx * age + 0.5 * a * age**2
+            x, vx = predict_constant_acceleration(x, vx, history.ax_mps2, age)
             y = y + history.vy_mps * age
-            vx = vx + a * age
         return Track(
             sensor=self.sensor,
             track_id=history.track_id,

@@ -108,37 +108,7 @@ class SumoTraffic:
         self._tmp = tempfile.TemporaryDirectory(prefix="acc-sumo-")
         routes = Path(self._tmp.name) / "scenario.rou.xml"
         routes.write_text(_routes_xml(self.scenario))
-        libsumo.start(
-            [
-                "sumo",
-                "--net-file",
-                str(network),
-                "--route-files",
-                str(routes),
-                "--step-length",
-                repr(self.scenario.step_s),
-                "--lateral-resolution",
-                repr(LATERAL_RESOLUTION_M),
-                "--step-method.ballistic",
-                "true",
-                "--time-to-teleport",
-                "-1",
-                "--collision.action",
-                "warn",
-                "--collision.check-junctions",
-                "true",
-                "--collision.mingap-factor",
-                "0",
-                "--seed",
-                str(self.scenario.seed),
-                "--no-step-log",
-                "true",
-                "--no-warnings",
-                "true",
-                "--xml-validation",
-                "never",
-            ]
-        )
+        libsumo.start(self._sumo_command(network, routes))
         _running = True
         for person in self.scenario.pedestrians:
             libsumo.person.add(
@@ -163,6 +133,26 @@ class SumoTraffic:
             self._pending_lane_changes[vehicle.id] = list(vehicle.lane_changes)
         self._step_index = 0
         return self._truth(collisions=())
+
+    def _sumo_command(self, network: Path, routes: Path) -> list[str]:
+        """SUMO's command line: headless, sublane model, ballistic update, no teleporting,
+        collisions only on physical contact."""
+        options = {
+            "--net-file": str(network),
+            "--route-files": str(routes),
+            "--step-length": repr(self.scenario.step_s),
+            "--lateral-resolution": repr(LATERAL_RESOLUTION_M),
+            "--step-method.ballistic": "true",
+            "--time-to-teleport": "-1",
+            "--collision.action": "warn",
+            "--collision.check-junctions": "true",
+            "--collision.mingap-factor": "0",
+            "--seed": str(self.scenario.seed),
+            "--no-step-log": "true",
+            "--no-warnings": "true",
+            "--xml-validation": "never",
+        }
+        return ["sumo", *(item for pair in options.items() for item in pair)]
 
     def close(self) -> None:
         """Stop SUMO and remove temporary files (safe to call twice)."""

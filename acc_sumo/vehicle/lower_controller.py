@@ -6,8 +6,7 @@ or pressure (Eq. 28) + PID on ``e = a_des - a_h`` -> ``ActuatorCommand`` for the
 
 from __future__ import annotations
 
-import math
-
+from acc_sumo.signals import Timing
 from acc_sumo.vehicle import dynamics
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
 from acc_sumo.vehicle.plant import Actuator, ActuatorCommand
@@ -56,7 +55,9 @@ class LowerController:
         vehicle: VehicleParams = VehicleParams(),  # noqa: B008 (frozen, immutable default)
         params: LowerControllerParams = LowerControllerParams(),  # noqa: B008
         actuators: ActuatorParams = ActuatorParams(),  # noqa: B008
+        timing: Timing = Timing(),  # noqa: B008
     ) -> None:
+        self.timing = timing
         self.vehicle = vehicle
         self.params = params
         self.actuators = actuators
@@ -81,25 +82,11 @@ class LowerController:
         self._integral = 0.0
         self._prev_error = None
 
-    def step(self, a_des_mps2: float, v_mps: float, a_mps2: float, dt_s: float) -> ActuatorCommand:
-        """One control period: switch, feed-forward, PID, clip.
-
-        Parameters
-        ----------
-        a_des_mps2
-            Desired acceleration from the upper controller.
-        v_mps, a_mps2
-            Measured host speed and acceleration.
-        dt_s
-            Control period (the integrator and derivative step).
-        """
-        if not (math.isfinite(dt_s) and dt_s > 0.0):
-            raise ValueError(f"dt_s must be finite and > 0, got {dt_s}")
-        p, c = self.vehicle, self.params
-        v = max(0.0, float(v_mps))
-
-        # Drive/brake switch with hysteresis around the coasting acceleration (Eq. 29).
-        a_r = float(dynamics.coasting_acceleration_mps2(p, v))
+    def _switch(self, a_des_mps2: float, v_mps: float) -> Actuator:
+        """Drive/brake switch with hysteresis around the coasting acceleration (Eq. 29); the
+        integrator and derivative memory are reset on a switch."""
+        c = self.params
+        a_r = float(dynamics.coasting_acceleration_mps2(self.vehicle, v_mps))
         previous = self._actuator
         if previous is None:
             actuator: Actuator = "drive" if a_des_mps2 >= a_r else "brake"
@@ -113,6 +100,24 @@ class LowerController:
             self._integral = 0.0
             self._prev_error = None
         self._actuator = actuator
+        return actuator
+
+    def step(self, a_des_mps2: float, v_mps: float, a_mps2: float) -> ActuatorCommand:
+        """One control period: switch, feed-forward, PID, clip.
+
+        Parameters
+        ----------
+        a_des_mps2
+            Desired acceleration from the upper controller.
+        v_mps, a_mps2
+            Measured host speed and acceleration.
+
+        The integrator and derivative step is the control period of the timing.
+        """
+        dt_s = self.timing.step_s
+        p, c = self.vehicle, self.params
+        v = max(0.0, float(v_mps))
+        actuator = self._switch(a_des_mps2, v)
 
         # PID on the acceleration error, output in the active actuator's unit.
         error = float(a_des_mps2) - float(a_mps2)

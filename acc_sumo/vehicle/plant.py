@@ -20,6 +20,7 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Literal
 
+from acc_sumo.signals import Timing
 from acc_sumo.vehicle import dynamics
 from acc_sumo.vehicle.params import ActuatorParams, VehicleParams
 
@@ -100,10 +101,10 @@ class ElectricVehiclePlant:
         self,
         vehicle: VehicleParams = VehicleParams(),  # noqa: B008 (frozen, immutable default)
         actuators: ActuatorParams = ActuatorParams(),  # noqa: B008
-        substep_s: float = 0.005,
+        timing: Timing = Timing(),  # noqa: B008
     ) -> None:
-        if not (math.isfinite(substep_s) and substep_s > 0.0):
-            raise ValueError(f"substep_s must be finite and > 0, got {substep_s}")
+        self.timing = timing
+        substep_s = timing.plant_substep_s
         self.vehicle = vehicle
         self.actuators = actuators
         self.substep_s = substep_s
@@ -152,8 +153,11 @@ class ElectricVehiclePlant:
         )
         return self._state
 
-    def step(self, command: ActuatorCommand, duration_s: float) -> PlantState:
-        """Hold ``command`` for ``duration_s`` (integer multiple of ``substep_s``), integrate."""
+    def step(self, command: ActuatorCommand, duration_s: float | None = None) -> PlantState:
+        """Hold ``command`` for ``duration_s`` (default: one control period of the timing; an
+        integer multiple of ``substep_s``), integrate."""
+        if duration_s is None:
+            duration_s = self.timing.step_s
         n_sub = duration_s / self.substep_s
         n = round(n_sub)
         if n < 1 or abs(n_sub - n) > _STEP_TOLERANCE * max(1.0, n_sub):

@@ -4,7 +4,7 @@ from acc_sumo.controller.acc import AccController, AccParams
 from acc_sumo.controller.cruise import CruiseParams, cruise_acceleration_mps2
 from acc_sumo.controller.lqr import LqrFollowLaw
 from acc_sumo.controller.modes import ModeSwitch, ModeSwitchParams
-from acc_sumo.signals import Observation, Target
+from acc_sumo.signals import Observation, Target, Timing
 
 
 def test_cruise_law_is_capped_and_jerk_limited():
@@ -37,14 +37,14 @@ def _obs(t, target, v=20.0):
 
 
 def test_acc_uses_lqr_in_follow_and_logs_spacing_terms():
-    acc = AccController(LqrFollowLaw(), 0.05)
+    acc = AccController(LqrFollowLaw(), Timing(0.05))
     acc.step(_obs(0.0, None))
     assert acc.log()["mode"] == "cruise"
     target = Target(gap_m=30.0, v_lead_mps=15.0)
     a_des = acc.step(_obs(0.05, target))
     log = acc.log()
     assert log["mode"] == "follow"
-    min_gap = acc.params.spacing.min_spacing_m
+    min_gap = acc.spacing.min_spacing_m
     assert log["d_safe_m"] == pytest.approx(20.0 + 5.0 + min_gap)
     assert log["dd_m"] == pytest.approx(30.0 - (25.0 + min_gap))
     assert log["dv_mps"] == pytest.approx(-5.0)
@@ -54,8 +54,8 @@ def test_acc_uses_lqr_in_follow_and_logs_spacing_terms():
 
 def test_production_option_never_accelerates_beyond_the_cruise_law():
     far_fast_lead = Target(gap_m=150.0, v_lead_mps=40.0)
-    paper = AccController(LqrFollowLaw(), 0.05)
-    production = AccController(LqrFollowLaw(), 0.05, AccParams(limit_to_set_speed=True))
+    paper = AccController(LqrFollowLaw(), Timing(0.05))
+    production = AccController(LqrFollowLaw(), Timing(0.05), AccParams(limit_to_set_speed=True))
     a_paper = paper.step(_obs(0.0, far_fast_lead, v=25.0))
     a_production = production.step(_obs(0.0, far_fast_lead, v=25.0))
     assert a_paper > 5.0
@@ -63,15 +63,15 @@ def test_production_option_never_accelerates_beyond_the_cruise_law():
 
 
 def test_missing_target_is_coasted_during_hold():
-    acc = AccController(LqrFollowLaw(), 0.05)
+    acc = AccController(LqrFollowLaw(), Timing(0.05))
     acc.step(_obs(0.0, Target(gap_m=30.0, v_lead_mps=20.0)))
     acc.step(_obs(0.05, None))
     assert acc.log()["mode"] == "follow"
-    assert acc.log()["d_safe_m"] == pytest.approx(20.0 + acc.params.spacing.min_spacing_m)
+    assert acc.log()["d_safe_m"] == pytest.approx(20.0 + acc.spacing.min_spacing_m)
 
 
 def test_standstill_hold_after_stopping_behind_a_standing_target():
-    acc = AccController(LqrFollowLaw(), 0.05)
+    acc = AccController(LqrFollowLaw(), Timing(0.05))
     standing = Target(gap_m=4.5, v_lead_mps=0.0)  # dd > 0: the LQR alone would creep forward
     assert acc.step(_obs(0.0, standing, v=0.0)) > 0.0  # starting from rest: driver resumed
     acc.step(_obs(0.05, standing, v=2.0))

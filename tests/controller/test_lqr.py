@@ -10,18 +10,18 @@ PAPER_GAIN = np.array([-0.1826, -0.4586, 0.3816])  # Eq. (12), printed in the pa
 
 
 def test_gain_equals_the_papers_to_four_decimals():
-    gain = lqr_gain(LqrParams())
+    gain = lqr_gain(LqrParams(), FollowingModelParams())
     np.testing.assert_array_equal(np.round(gain, 4), PAPER_GAIN)
 
 
 def test_gain_solves_the_riccati_equation_and_stabilises():
-    params = LqrParams()
-    a, b, _ = continuous_model(params.model)
+    params, model = LqrParams(), FollowingModelParams()
+    a, b, _ = continuous_model(model)
     q, r = np.eye(3), np.array([[30.0]])
     p = scipy.linalg.solve_continuous_are(a, b, q, r)
     residual = a.T @ p + p @ a - p @ b @ np.linalg.solve(r, b.T @ p) + q
     assert np.abs(residual).max() < 1e-9
-    closed_loop = a - b @ lqr_gain(params)[None, :]
+    closed_loop = a - b @ lqr_gain(params, model)[None, :]
     assert np.linalg.eigvals(closed_loop).real.max() < 0
 
 

@@ -28,15 +28,15 @@ def problem() -> MpcProblem:
 
 def simulate(problem: MpcProblem, xi, du, a_f, v_h):
     """Step-by-step increment-form model (15), du = 0 beyond N_c, v_h by forward Euler."""
-    p = problem.params
-    a_a, b_a, g_a = continuous_model(p.model)
-    a_b = np.eye(3) + a_a * p.step_s
-    b_b, g_b = (b_a * p.step_s).ravel(), (g_a * p.step_s).ravel()
+    p, ts = problem.params, problem.timing.step_s
+    a_a, b_a, g_a = continuous_model(problem.model)
+    a_b = np.eye(3) + a_a * ts
+    b_b, g_b = (b_a * ts).ravel(), (g_a * ts).ravel()
     states, speeds, x, v = [], [], np.array(xi, dtype=float), v_h
     for i in range(p.horizon_steps):
         move = du[i] if i < p.control_steps else 0.0
         u = x[3] + move
-        v = v + p.step_s * x[2]
+        v = v + ts * x[2]
         x = np.append(a_b @ x[:3] + b_b * u + g_b * a_f, u)
         states.append(x)
         speeds.append(v)
@@ -49,9 +49,10 @@ def random_case(rng):
 
 
 def test_increment_form_matrices(problem):
-    a_a, b_a, _ = continuous_model(PARAMS.model)
-    np.testing.assert_allclose(problem.a_c[:3, :3], np.eye(3) + a_a * PARAMS.step_s)
-    np.testing.assert_allclose(problem.b_c, np.append(b_a.ravel() * PARAMS.step_s, 1.0))
+    a_a, b_a, _ = continuous_model(problem.model)
+    ts = problem.timing.step_s
+    np.testing.assert_allclose(problem.a_c[:3, :3], np.eye(3) + a_a * ts)
+    np.testing.assert_allclose(problem.b_c, np.append(b_a.ravel() * ts, 1.0))
     np.testing.assert_array_equal(problem.a_c[3], [0, 0, 0, 1])
 
 

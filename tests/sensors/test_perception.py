@@ -8,7 +8,7 @@ from shipped_runs import SCENARIOS, SHIPPED, shipped_run
 from acc_sumo.cli import main
 from acc_sumo.scenario import load_scenario, parse_scenario
 from acc_sumo.sensors.perception import FusedPerception
-from acc_sumo.signals import TrafficTruth
+from acc_sumo.signals import HostState, TrafficTruth
 from acc_sumo.simulation import SimulationSettings, run_scenario
 
 FUSION_CASES = ["fusion/person_crossing.toml", "cut_in/paper_fig7.toml"]
@@ -127,7 +127,7 @@ def test_roadside_clutter_never_becomes_a_target():
         truth = TrafficTruth(
             t_s=t_s, x_ego_m=20.0 * t_s, vehicles=(), pedestrians=(), collisions=()
         )
-        assert perception.observe(truth, 20.0 * t_s, 20.0) is None
+        assert perception.observe(truth, HostState(20.0 * t_s, 20.0, 0.0)) is None
         clutter_tracks += len(perception.radar.tracks)
         in_corridor += sum(abs(track.y_m) < 1.6 for track in perception.radar.tracks)
     assert clutter_tracks > 50

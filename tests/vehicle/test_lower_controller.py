@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from scipy.optimize import curve_fit
 
+from acc_sumo.signals import Timing
 from acc_sumo.vehicle import dynamics as dyn
 from acc_sumo.vehicle.lower_controller import LowerController
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
@@ -31,11 +32,11 @@ def closed_loop(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Run LowerController + plant at DT_S; ``a_des(t, v)``; return t, a, v, actuator arrays."""
     plant = ElectricVehiclePlant()
-    ctrl = LowerController(params=params or LowerControllerParams())
+    ctrl = LowerController(params=params or LowerControllerParams(), timing=Timing(DT_S))
     s = plant.reset(0.0, v0_mps)
     rows = []
     for k in range(round(t_s / DT_S)):
-        cmd = ctrl.step(a_des(k * DT_S, s.v_mps), s.v_mps, s.a_mps2, DT_S)
+        cmd = ctrl.step(a_des(k * DT_S, s.v_mps), s.v_mps, s.a_mps2)
         s = plant.step(cmd, DT_S)
         rows.append(((k + 1) * DT_S, s.a_mps2, s.v_mps, cmd.actuator))
     t, a, v, actuator = zip(*rows, strict=True)
@@ -102,20 +103,20 @@ def test_switch_thresholds_and_hysteresis() -> None:
         (a_r + 0.11, "drive"),  # above a_r + band: drive
     ]
     for a_des, expected in sequence:
-        cmd = ctrl.step(a_des, v, a_des, DT_S)
+        cmd = ctrl.step(a_des, v, a_des)
         assert cmd.actuator == expected == ctrl.actuator, f"a_des - a_r = {a_des - a_r:+.2f}"
     ctrl.reset()
-    assert ctrl.step(a_r - 0.01, v, a_r, DT_S).actuator == "brake"
+    assert ctrl.step(a_r - 0.01, v, a_r).actuator == "brake"
 
 
 def test_feedforward_only_when_error_is_zero() -> None:
     v = 18.0
     ctrl = LowerController()
-    cmd = ctrl.step(1.2, v, 1.2, DT_S)
+    cmd = ctrl.step(1.2, v, 1.2)
     assert cmd.torque_nm == pytest.approx(dyn.feedforward_torque_nm(P, 1.2, v), rel=1e-12)
     assert cmd.brake_pressure_kpa == 0.0
     ctrl.reset()
-    cmd = ctrl.step(-2.0, v, -2.0, DT_S)
+    cmd = ctrl.step(-2.0, v, -2.0)
     assert cmd.brake_pressure_kpa == pytest.approx(
         dyn.feedforward_pressure_kpa(P, -2.0, v), rel=1e-12
     )
@@ -125,22 +126,22 @@ def test_feedforward_only_when_error_is_zero() -> None:
 def test_pid_acts_in_actuator_units_with_the_right_sign() -> None:
     v, kp, ki = 18.0, 5.0, 15.0
     # Driving, accelerating 0.2 m/s^2 too little: T = T_ff + Kp e + Ki e dt.
-    cmd = LowerController().step(1.0, v, 0.8, DT_S)
+    cmd = LowerController().step(1.0, v, 0.8)
     expected = dyn.feedforward_torque_nm(P, 1.0, v) + kp * 0.2 + ki * 0.2 * DT_S
     assert cmd.torque_nm == pytest.approx(expected, rel=1e-12)
     # Braking, decelerating 0.2 m/s^2 too little (e = -0.2): more pressure.
-    cmd = LowerController().step(-2.0, v, -1.8, DT_S)
+    cmd = LowerController().step(-2.0, v, -1.8)
     expected = dyn.feedforward_pressure_kpa(P, -2.0, v) + kp * 0.2 + ki * 0.2 * DT_S
     assert cmd.brake_pressure_kpa == pytest.approx(expected, rel=1e-12)
 
 
 def test_commands_are_clipped_to_actuator_limits() -> None:
     ctrl = LowerController()
-    cmd = ctrl.step(50.0, 5.0, 0.0, DT_S)
+    cmd = ctrl.step(50.0, 5.0, 0.0)
     assert cmd.torque_nm == ACT.motor_torque_max_nm
-    cmd = ctrl.step(50.0, 40.0, 0.0, DT_S)
+    cmd = ctrl.step(50.0, 40.0, 0.0)
     assert cmd.torque_nm == pytest.approx(dyn.motor_torque_limit_nm(P, ACT, 40.0))
-    cmd = ctrl.step(-50.0, 20.0, 0.0, DT_S)
+    cmd = ctrl.step(-50.0, 20.0, 0.0)
     assert cmd.brake_pressure_kpa == ACT.brake_pressure_max_kpa
 
 
@@ -149,7 +150,7 @@ def test_conditional_integration_prevents_windup(a_des_mps2: float) -> None:
     def saturate(params: LowerControllerParams) -> float:
         ctrl = LowerController(params=params)
         for _ in range(40):
-            ctrl.step(a_des_mps2, 20.0, 0.0, DT_S)
+            ctrl.step(a_des_mps2, 20.0, 0.0)
         return ctrl.integral
 
     assert saturate(LowerControllerParams()) == 0.0
@@ -162,22 +163,22 @@ def test_integrator_is_reset_on_actuator_switch() -> None:
     a_r = float(dyn.coasting_acceleration_mps2(P, v))
     ctrl = LowerController()
     for _ in range(10):
-        ctrl.step(1.0, v, 0.8, DT_S)  # drive, error +0.2 accumulates
+        ctrl.step(1.0, v, 0.8)  # drive, error +0.2 accumulates
     assert ctrl.integral > 0.0
-    ctrl.step(a_r - 0.5, v, a_r - 0.5, DT_S)  # switch to brake with zero error
+    ctrl.step(a_r - 0.5, v, a_r - 0.5)  # switch to brake with zero error
     assert ctrl.actuator == "brake"
     assert ctrl.integral == 0.0
     keep = LowerController(params=LowerControllerParams(reset_integrator_on_switch=False))
     for _ in range(10):
-        keep.step(1.0, v, 0.8, DT_S)
+        keep.step(1.0, v, 0.8)
     before = keep.integral
-    keep.step(a_r - 0.5, v, a_r - 0.5, DT_S)
+    keep.step(a_r - 0.5, v, a_r - 0.5)
     assert keep.integral == pytest.approx(before)
 
 
-def test_rejects_bad_dt() -> None:
-    with pytest.raises(ValueError, match="dt_s"):
-        LowerController().step(0.0, 10.0, 0.0, 0.0)
+def test_rejects_bad_control_period() -> None:
+    with pytest.raises(ValueError, match="step_s"):
+        LowerController(timing=Timing(step_s=0.0))
 
 
 def test_stops_from_low_speed_without_reversing() -> None:
@@ -193,5 +194,13 @@ def test_model_mismatch_is_integrated_out_when_driving() -> None:
     ctrl = LowerController()
     s = plant.reset(0.0, 15.0)
     for _ in range(160):
-        s = plant.step(ctrl.step(1.0, s.v_mps, s.a_mps2, DT_S), DT_S)
+        s = plant.step(ctrl.step(1.0, s.v_mps, s.a_mps2), DT_S)
     assert s.a_mps2 == pytest.approx(1.0, abs=0.02)
+
+
+def test_integrator_steps_with_the_timings_control_period():
+    """The PID's dt is the control period the controller was built with (one Timing)."""
+    v, kp, ki = 15.0, LowerControllerParams().kp, LowerControllerParams().ki
+    slow = LowerController(timing=Timing(step_s=0.1)).step(1.0, v, 0.8)
+    expected = dyn.feedforward_torque_nm(P, 1.0, v) + kp * 0.2 + ki * 0.2 * 0.1
+    assert slow.torque_nm == pytest.approx(expected)
