@@ -11,7 +11,11 @@ from acc_sumo.controller import FOLLOW_LAWS, SOLVERS
 from acc_sumo.metrics import SENSING_SOURCES, SUMMARY_KEYS
 from acc_sumo.scenario import ScenarioError, load_scenario
 from acc_sumo.simulation import SENSORS, SimulationSettings, run_scenario
+from acc_sumo.traffic.road import NetworkBuildError
 
+MAX_WEIGHT = 1e6
+"""Largest accepted MPC weight: beyond it the QP's Hessian is too ill-conditioned to solve (and
+NaN or infinity would make every solve fail)."""
 EXIT_BAD_INPUT = 2
 """Exit code for every user input problem (malformed scenario, unwritable output, ...)."""
 
@@ -73,7 +77,9 @@ def _command_run(args: argparse.Namespace) -> int:
             bar.close()
     metrics = {"scenario_file": str(args.scenario), **result.metrics}
     result.write(out, {"scenario_file": str(args.scenario)})
-    shutil.copyfile(args.scenario, out / "scenario.toml")
+    copy = out / "scenario.toml"
+    if not (copy.exists() and copy.samefile(args.scenario)):
+        shutil.copyfile(args.scenario, copy)
     if not args.quiet:
         _print_summary(metrics, out)
     return 0
@@ -95,9 +101,10 @@ def _weights(text: str) -> tuple[float, float, float]:
         values = tuple(float(part) for part in text.split(","))
     except ValueError:
         values = ()
-    if len(values) != 3 or min(values) < 0:
+    if len(values) != 3 or not all(0.0 <= v <= MAX_WEIGHT for v in values):
         raise argparse.ArgumentTypeError(
-            f"expected three non-negative numbers Q_d,Q_v,Q_a (e.g. 10,10,25), got {text!r}"
+            f"expected three finite numbers from 0 to {MAX_WEIGHT:g}, Q_d,Q_v,Q_a "
+            f"(e.g. 10,10,25), got {text!r}"
         )
     return values  # type: ignore[return-value]
 
@@ -439,6 +446,15 @@ def _add_schema_parser(commands: argparse._SubParsersAction) -> None:
     schema.set_defaults(handler=_command_schema)
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("acc-sumo")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``acc-sumo`` argument parser (one sub-command per job)."""
     parser = argparse.ArgumentParser(
@@ -446,6 +462,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="ACC co-simulation testbench: SUMO traffic, an electric-vehicle plant and "
         "the hierarchical controllers of Wu et al. (MSSP 2024).",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for add in (
         _add_run_parser,
@@ -467,7 +484,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (ScenarioError, UserInputError) as error:
+    except (ScenarioError, UserInputError, NetworkBuildError) as error:
         print(f"acc-sumo: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
 

@@ -190,3 +190,41 @@ def test_batch_refuses_a_used_folder_without_resume(tmp_path, capsys):
         ["batch", str(SCENARIOS / "sweeps/cut_in.toml"), "--out", str(tmp_path / "out"), "--quiet"]
     )
     assert code == 2 and "--resume" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("weights", ["nan,1,1", "inf,1,1", "1e308,1,1", "1,-1,1", "1,1"])
+def test_weights_that_would_break_the_qp_are_refused(weights, tmp_path, capsys):
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(VALID)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["run", str(scenario), "--controller", "constant", "--weights", weights])
+    assert exit_info.value.code == 2
+    assert "--weights" in capsys.readouterr().err
+
+
+def test_version_is_printed(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--version"])
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out.startswith("acc-sumo ")
+
+
+def test_run_into_the_scenarios_own_folder(tmp_path):
+    """``run D/scenario.toml --out D`` writes its outputs and keeps the scenario file."""
+    scenario = tmp_path / "scenario.toml"
+    scenario.write_text(VALID)
+    assert main(["run", str(scenario), "--out", str(tmp_path), "--quiet"]) == 0
+    assert scenario.read_text() == VALID
+    assert (tmp_path / "trace.parquet").exists() and (tmp_path / "metrics.json").exists()
+
+
+def test_an_unusable_network_cache_is_one_line(tmp_path, capsys, monkeypatch):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    monkeypatch.setenv("ACC_SUMO_CACHE", str(blocker))
+    scenario = tmp_path / "s.toml"
+    road = "duration_s = 2.0\n[road]\nlength_m = 777.0"
+    scenario.write_text(VALID.replace("duration_s = 2.0", road))
+    assert main(["run", str(scenario), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot use the network cache" in err and err.count("\n") == 1

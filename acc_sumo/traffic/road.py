@@ -7,6 +7,7 @@ coordinate, and +y points to the left of the driving direction.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import shutil
@@ -79,15 +80,46 @@ def build_network(road: RoadSpec, cache_dir: Path | None = None) -> Path:
     nodes, edges = plain_xml(road)
     binary = netconvert_binary()
     options = ["--no-turnarounds", "true", "--offset.disable-normalization", "true"]
-    version = subprocess.run(
-        [binary, "--version"], capture_output=True, text=True, check=False
-    ).stdout.splitlines()[:1]
-    key_text = "\n".join([NETWORK_FORMAT_VERSION, *version, nodes, edges, *options])
+    key_text = "\n".join(
+        [NETWORK_FORMAT_VERSION, *_tool_version(binary), nodes, edges, *options]
+    )
     key = hashlib.sha256(key_text.encode()).hexdigest()[:16]
     target = cache_dir / f"highway-{key}.net.xml"
-    if target.exists():
+    if is_complete_network(target):
         return target
-    cache_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        cache_dir.mkdir(parents=True, exist_ok=True)
+        _netconvert(binary, nodes, edges, options, cache_dir, target)
+    except OSError as error:
+        raise NetworkBuildError(
+            f"cannot use the network cache {cache_dir} ({error.strerror or error}); "
+            "set $ACC_SUMO_CACHE to a writable folder"
+        ) from None
+    return target
+
+
+@functools.cache
+def _tool_version(binary: str) -> tuple[str, ...]:
+    """netconvert's version line, asked once per process (part of the cache key)."""
+    result = subprocess.run([binary, "--version"], capture_output=True, text=True, check=False)
+    return tuple(result.stdout.splitlines()[:1])
+
+
+def is_complete_network(path: Path) -> bool:
+    """A cached ``.net.xml`` is used only if it is whole: it ends with ``</net>`` (a build killed
+    half-way, or a truncated copy, is rebuilt)."""
+    try:
+        with path.open("rb") as file:
+            file.seek(max(0, path.stat().st_size - 64))
+            return file.read().rstrip().endswith(b"</net>")
+    except OSError:
+        return False
+
+
+def _netconvert(
+    binary: str, nodes: str, edges: str, options: list[str], cache_dir: Path, target: Path
+) -> None:
+    """Build ``target`` with netconvert in a temporary folder, then rename (atomic)."""
     with tempfile.TemporaryDirectory(dir=cache_dir) as tmp:
         tmp_path = Path(tmp)
         (tmp_path / "road.nod.xml").write_text(nodes)
@@ -110,7 +142,6 @@ def build_network(road: RoadSpec, cache_dir: Path | None = None) -> Path:
             text=True,
             check=False,
         )
-        if result.returncode != 0 or not out.exists():
+        if result.returncode != 0 or not is_complete_network(out):
             raise NetworkBuildError(f"netconvert failed: {result.stderr.strip()[:500]}")
         os.replace(out, target)
-    return target

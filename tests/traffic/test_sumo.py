@@ -8,7 +8,7 @@ from shipped_runs import shipped_run
 
 from acc_sumo.scenario import RoadSpec, parse_scenario
 from acc_sumo.simulation import SimulationSettings, run_scenario
-from acc_sumo.traffic.road import build_network
+from acc_sumo.traffic.road import NetworkBuildError, build_network, is_complete_network
 
 
 @pytest.mark.parametrize(
@@ -95,3 +95,22 @@ def test_run_ends_cleanly_at_the_end_of_the_road():
     assert result.metrics["ended_by"] == "end_of_road"
     assert not result.metrics["collision"]
     assert result.trace["x_ego_m"].iloc[-1] == pytest.approx(300.0, abs=5.0 + 25.0 * 0.05)
+
+
+def test_a_truncated_cached_network_is_rebuilt(tmp_path):
+    road = RoadSpec(lanes=2, length_m=900.0)
+    cached = build_network(road, tmp_path)
+    whole = cached.read_text()
+    cached.write_text(whole[: len(whole) // 2])  # a build killed half-way, a partial copy
+    assert not is_complete_network(cached)
+    again = build_network(road, tmp_path)
+    assert again == cached and is_complete_network(again)
+    assert len(again.read_text()) == len(whole)  # rebuilt whole (only the time stamp differs)
+
+
+def test_an_unusable_cache_folder_is_one_clear_error(tmp_path):
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    with pytest.raises(NetworkBuildError, match="cannot use the network cache") as error:
+        build_network(RoadSpec(lanes=2, length_m=901.0), blocker / "networks")
+    assert "\n" not in str(error.value) and "ACC_SUMO_CACHE" in str(error.value)
