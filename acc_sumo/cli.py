@@ -109,6 +109,17 @@ def _weights(text: str) -> tuple[float, float, float]:
     return values  # type: ignore[return-value]
 
 
+def _positive_int(text: str) -> int:
+    """Parse a whole number >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
 def _command_bench(args: argparse.Namespace) -> int:
     from acc_sumo.studies.bench import main as bench_main
 
@@ -278,7 +289,9 @@ def _add_bench_parser(commands: argparse._SubParsersAction) -> None:
         description="Time one MPC step (weights + QP update + solve) per QP back-end on random "
         "states and compare each first move with an exact solution.",
     )
-    bench.add_argument("--states", type=int, default=2000, help="random states (default: 2000)")
+    bench.add_argument(
+        "--states", type=_positive_int, default=2000, help="random states (default: 2000)"
+    )
     bench.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     bench.set_defaults(handler=_command_bench)
 

@@ -228,3 +228,11 @@ def test_an_unusable_network_cache_is_one_line(tmp_path, capsys, monkeypatch):
     assert main(["run", str(scenario), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "cannot use the network cache" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("states", ["0", "-3", "many"])
+def test_bench_refuses_a_state_count_below_one(states, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["bench", "--states", states])
+    assert exit_info.value.code == 2
+    assert "--states" in capsys.readouterr().err

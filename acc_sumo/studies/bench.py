@@ -4,7 +4,7 @@ One step is what the closed loop pays every control period: the weights change, 
 Eq. (24) is assembled, the back-end is updated and solved (:meth:`MpcFollowLaw.step`). States are
 drawn at random over realistic ranges, so consecutive QPs are unrelated and warm starts help
 little: a pessimistic figure for a smooth closed loop. Each first move is compared with the exact
-optimum from Clarabel (interior point, tight tolerances; a test-only dependency).
+optimum from Clarabel (interior point, tight tolerances; a run-time dependency).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ STATE_RANGES = {
 
 def exact_first_move(data: QpData, tol: float = 1e-10) -> float:
     """First move of the QP solved by Clarabel (``l <= Ax <= u`` as two non-negative cones)."""
-    import clarabel  # test-only dependency
+    import clarabel
 
     P, q, A, l, u = data  # noqa: E741
     finite_u, finite_l = np.isfinite(u), np.isfinite(l)
