@@ -21,6 +21,7 @@ exactly the distance between the lane centres at ``lane_width / duration_s`` lat
 
 from __future__ import annotations
 
+import itertools
 import tempfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
@@ -38,9 +39,31 @@ LATERAL_RESOLUTION_M = 0.4
 TRAFFIC_ACCEL_MPS2 = 4.0
 """Traffic vehicles' acceleration capability: above any profile we ship, so profiles are met."""
 TRAFFIC_DECEL_MPS2 = 6.0
-"""Traffic vehicles' normal deceleration capability."""
+"""Traffic vehicles' normal deceleration capability, raised per vehicle to what its speed
+profile asks (:func:`vehicle_decel_mps2`), so a scenario gets the braking it scripts."""
 TRAFFIC_EMERGENCY_DECEL_MPS2 = 9.0
-"""Traffic vehicles' emergency deceleration (SUMO ``emergencyDecel``)."""
+"""Traffic vehicles' emergency deceleration (SUMO ``emergencyDecel``), at least their decel."""
+TRAFFIC_MAX_DECEL_MPS2 = 10.0
+"""The physical limit of a scripted deceleration: about 1 g, what tyres give on dry asphalt.
+A speed profile asking for more is refused when the scenario is loaded."""
+
+
+def profile_max_decel_mps2(vehicle: VehicleSpec) -> float:
+    """The hardest deceleration a vehicle's speed profile asks for (>= 0)."""
+    points = vehicle.speed_profile
+    steepest = 0.0
+    for (t0, v0), (t1, v1) in itertools.pairwise(points):
+        if t1 > t0 and v1 < v0:
+            steepest = max(steepest, (v0 - v1) / (t1 - t0))
+    return steepest
+
+
+def vehicle_decel_mps2(vehicle: VehicleSpec) -> float:
+    """SUMO ``decel`` of a traffic vehicle: the default, or what its profile asks if more.
+
+    A small margin (1 %) keeps SUMO's per-step speed reduction from clipping the profile by a
+    rounding error."""
+    return max(TRAFFIC_DECEL_MPS2, 1.01 * profile_max_decel_mps2(vehicle))
 LANE_CHANGE_LATERAL_ACCEL_MPS2 = 10.0
 """Lateral acceleration of a lane change: high, so the lateral speed is almost constant at
 ``lane_width / duration`` and a lane change lasts close to its ``duration_s``."""
@@ -61,10 +84,12 @@ def _routes_xml(scenario: Scenario) -> str:
         'latAlignment="center" color="1,0,0"/>',
     ]
     for vehicle in scenario.vehicles:
+        decel = vehicle_decel_mps2(vehicle)
+        emergency = max(TRAFFIC_EMERGENCY_DECEL_MPS2, decel)
         lines.append(
             f'  <vType id={quoteattr("type_" + vehicle.id)} length="{vehicle.length_m!r}" '
             f'width="{vehicle.width_m!r}" accel="{TRAFFIC_ACCEL_MPS2}" '
-            f'decel="{TRAFFIC_DECEL_MPS2}" emergencyDecel="{TRAFFIC_EMERGENCY_DECEL_MPS2}" '
+            f'decel="{decel!r}" emergencyDecel="{emergency!r}" '
             f'sigma="0" maxSpeed="70" latAlignment="center" '
             f'lcAccelLat="{LANE_CHANGE_LATERAL_ACCEL_MPS2}"/>'
         )

@@ -114,3 +114,27 @@ def test_an_unusable_cache_folder_is_one_clear_error(tmp_path):
     with pytest.raises(NetworkBuildError, match="cannot use the network cache") as error:
         build_network(RoadSpec(lanes=2, length_m=901.0), blocker / "networks")
     assert "\n" not in str(error.value) and "ACC_SUMO_CACHE" in str(error.value)
+
+
+def test_a_lead_brakes_as_hard_as_its_profile_asks():
+    """A 10 m/s^2 stop is driven at 10 m/s^2, not silently capped at SUMO's default 6."""
+    scenario = parse_scenario(
+        {
+            "title": "hard stop",
+            "duration_s": 4.0,
+            "ego": {"speed_mps": 20.0, "set_speed_mps": 20.0},
+            "vehicles": [
+                {
+                    "id": "lead",
+                    "lane": 0,
+                    "gap_m": 80.0,
+                    "speed_mps": 20.0,
+                    "speed_profile": [[0.0, 20.0], [1.0, 20.0], [3.0, 0.0]],
+                }
+            ],
+        }
+    )
+    trace = run_scenario(scenario, SimulationSettings(sensors="ideal")).trace
+    at = trace.set_index(trace["t_s"].round(2))["v_lead_mps"]
+    assert at[2.0] == pytest.approx(10.0, abs=0.6)
+    assert at[3.1] == pytest.approx(0.0, abs=0.1)
