@@ -86,7 +86,16 @@ def _command_run(args: argparse.Namespace) -> int:
 
 
 def _print_summary(metrics: dict, out: Path) -> None:
-    keys = [*SUMMARY_KEYS, "ended_by", "wall_time_s"]
+    """What ran, how it ended, the headline metrics, and where the files are."""
+    print(
+        f"{metrics['scenario']}: controller {metrics['controller']}, sensors "
+        f"{metrics['sensors']}, preset {metrics['preset']}, {metrics['sim_time_s']:.2f} s "
+        f"simulated in {metrics['wall_time_s']:.2f} s"
+    )
+    if metrics["collision"]:
+        who, when = metrics["collision_with"], metrics["collision_t_s"]
+        print(f"  COLLISION with {who} at t = {when:.2f} s")
+    keys = [*SUMMARY_KEYS, "ended_by"]
     width = max(map(len, keys))
     for key in keys:
         value = metrics[key]

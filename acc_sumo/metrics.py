@@ -375,6 +375,20 @@ def energy_metrics(trace: pd.DataFrame, vehicle: VehicleParams) -> dict:
     }
 
 
+def _first_collided_with(trace: pd.DataFrame, collided: np.ndarray) -> str | None:
+    """Id of the road user the ego hit first (``None``: no collision)."""
+    if not collided.any() or "collision_with" not in trace.columns:
+        return None
+    return str(trace["collision_with"][collided].iloc[0]) or None
+
+
+def _count_events(trace: pd.DataFrame, column: str) -> int | None:
+    """Number of events in a column of comma-separated ids per step (``None``: no column)."""
+    if column not in trace.columns:
+        return None
+    return int(sum(len(ids.split(",")) for ids in trace[column] if ids))
+
+
 def run_metrics(trace: pd.DataFrame, run: RunContext) -> dict:
     """Safety, comfort, Table 3 and energy numbers of one run (``metrics.json``).
 
@@ -391,6 +405,8 @@ def run_metrics(trace: pd.DataFrame, run: RunContext) -> dict:
     return {
         "collision": bool(collided.any()),
         "collision_t_s": float(trace["t_s"][collided].iloc[0]) if collided.any() else None,
+        "collision_with": _first_collided_with(trace, collided),
+        "lane_changes_into_occupied": _count_events(trace, "lane_change_into_occupied"),
         "min_gap_m": min_gap_m(trace),
         "min_ttc_s": _finite_or_none(float(time_to_collision_s(trace).min())),
         "max_accel_mps2": float(trace["a_ego_mps2"].max()),
@@ -480,6 +496,9 @@ METRIC_INFO: dict[str, MetricInfo] = {
     "max_speed_mps": MetricInfo("max speed", "m/s", None),
     "final_speed_mps": MetricInfo("final speed", "m/s", None),
     "mode_switches": MetricInfo("mode switches", "", None),
+    "lane_changes_into_occupied": MetricInfo(
+        "scripted lane changes into occupied space (a bench event, not the controller's)", "", None
+    ),
     "cruise_speed_error_rms_mps": MetricInfo("cruise speed error (RMS)", "m/s", "lower"),
     # Comfort.
     "rms_accel_mps2": MetricInfo("RMS acceleration", "m/s^2", "lower"),
@@ -538,5 +557,6 @@ METRIC_INFO: dict[str, MetricInfo] = {
 
 Covers what :func:`run_metrics` and :func:`sensing_metrics` return, except bookkeeping numbers
 (``steps``, ``sim_time_s``, ``step_s``, ``mpc_steps``, ``sensing_reference_steps``,
-``collision_t_s``), plus the controller's ``solver_failures`` and ``solver_holds``.
+``collision_t_s``, ``collision_with``), plus the controller's ``solver_failures`` and
+``solver_holds``.
 """

@@ -268,6 +268,9 @@ class TraceRecorder:
             "brake_pressure": command.brake_pressure_kpa,
             "actuator": command.actuator,
             "collision": bool(truth.collisions) or (target is not None and gap <= 0.0),
+            "collision_with": ",".join(truth.collisions)
+            or (target.id if target is not None and gap <= 0.0 else ""),
+            "lane_change_into_occupied": ",".join(truth.lane_changes_into_occupied),
             **_sensing_columns(truth, target.id if target is not None else "", perception),
         }
         self.rows.append(row)

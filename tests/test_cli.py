@@ -236,3 +236,14 @@ def test_bench_refuses_a_state_count_below_one(states, capsys):
         main(["bench", "--states", states])
     assert exit_info.value.code == 2
     assert "--states" in capsys.readouterr().err
+
+
+def test_run_says_what_ran_and_names_a_collision(tmp_path, capsys):
+    scenario = tmp_path / "s.toml"
+    parked = VALID.replace("gap_m = 30.0\nspeed_mps = 10.0", "gap_m = 3.0\nspeed_mps = 0.0")
+    scenario.write_text(parked)
+    assert main(["run", str(scenario), "--out", str(tmp_path / "o"), "--sensors", "ideal"]) == 0
+    out = capsys.readouterr().out
+    assert "controller lqr, sensors ideal, preset simulation" in out
+    assert "s simulated in" in out
+    assert "COLLISION with lead at t =" in out

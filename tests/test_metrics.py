@@ -32,7 +32,8 @@ from acc_sumo.vehicle.params import VehicleParams
 
 NO_INFO_KEYS = {"steps", "sim_time_s", "step_s", "mpc_steps", "sensing_reference_steps"}
 """Numeric bookkeeping keys that a comparison table does not show (counts of steps, the time
-base); ``collision_t_s`` is also left out (when, not how well)."""
+base); ``collision_t_s`` and ``collision_with`` are also left out (when and whom, not how
+well)."""
 SIMULATION_ONLY_KEYS = {"solver_failures", "solver_holds"}
 """Keys with info that the controller's counts, not run_metrics, add to metrics.json."""
 
@@ -280,7 +281,7 @@ def test_metric_info_covers_every_numeric_metric_of_an_mpc_fusion_run():
         for key, value in metrics.items()
         if value is None or isinstance(value, bool | int | float)
     }
-    missing = numeric - NO_INFO_KEYS - {"collision_t_s"} - set(METRIC_INFO)
+    missing = numeric - NO_INFO_KEYS - {"collision_t_s", "collision_with"} - set(METRIC_INFO)
     assert not missing, f"metrics without METRIC_INFO: {sorted(missing)}"
     unknown = set(METRIC_INFO) - set(metrics) - SIMULATION_ONLY_KEYS
     assert not unknown, f"METRIC_INFO keys no run produces: {sorted(unknown)}"

@@ -68,6 +68,9 @@ LANE_CHANGE_LATERAL_ACCEL_MPS2 = 10.0
 """Lateral acceleration of a lane change: high, so the lateral speed is almost constant at
 ``lane_width / duration`` and a lane change lasts close to its ``duration_s``."""
 
+LANE_CHANGE_OVERLAP_SAMPLES = 20
+"""Instants at which a starting lane change is checked for overlapping bodies."""
+
 PEDESTRIAN_DEPTH_M = 0.3
 """Front-to-back depth of a person's body, their ``length_m``."""
 
@@ -121,6 +124,7 @@ class SumoTraffic:
         self._t0_sumo_s = 0.0
         self._lane_centre_y: dict[int, float] = {}
         self._pending_lane_changes: dict[str, list] = {}
+        self._occupied_starts: list[str] = []
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
 
     # --- life cycle -------------------------------------------------------------------------
@@ -202,6 +206,7 @@ class SumoTraffic:
         t_now = self._step_index * step_s
         t_next = t_now + step_s
         present = set(libsumo.vehicle.getIDList())
+        self._occupied_starts: list[str] = []
         for vehicle in self.scenario.vehicles:
             if vehicle.id not in present:
                 continue
@@ -220,7 +225,7 @@ class SumoTraffic:
             for c in libsumo.simulation.getCollisions()
             if EGO_ID in (c.collider, c.victim)
         )
-        return self._truth(collisions)
+        return self._truth(collisions, tuple(self._occupied_starts))
 
     def _place_pedestrians(self, t_s: float) -> None:
         """Move each person to their scripted lateral position (free placement)."""
@@ -239,13 +244,47 @@ class SumoTraffic:
             change = pending.pop(0)
             if change.at_s < t_now - eps:
                 continue
+            if self._target_lane_occupied(vehicle, change.to_lane, change.duration_s):
+                self._occupied_starts.append(vehicle.id)
             y_now = libsumo.vehicle.getPosition(vehicle.id)[1]
             lateral_distance = self._lane_centre_y[change.to_lane] - y_now
             libsumo.vehicle.setMaxSpeedLat(vehicle.id, abs(lateral_distance) / change.duration_s)
             libsumo.vehicle.changeSublane(vehicle.id, lateral_distance)
 
+    def _target_lane_occupied(self, mover: VehicleSpec, lane: int, duration_s: float) -> bool:
+        """Would ``mover``'s body overlap another body in ``lane`` (the ego included) at any time
+        of a lane change lasting ``duration_s``, all holding the speeds they have now?
+
+        The scripted lane change is still carried out as written (a cut-in is as aggressive as
+        its file says); the overlap is reported as an event in the trace and the metrics.
+        """
+        def body(vehicle_id: str, length_m: float) -> tuple[float, float, float]:
+            x_front = libsumo.vehicle.getPosition(vehicle_id)[0]
+            return x_front - length_m, x_front, libsumo.vehicle.getSpeed(vehicle_id)
+
+        present = set(libsumo.vehicle.getIDList())
+        rear, front, speed = body(mover.id, mover.length_m)
+        others = [
+            body(spec.id, spec.length_m)
+            for spec in self.scenario.vehicles
+            if spec.id != mover.id
+            and spec.id in present
+            and libsumo.vehicle.getLaneIndex(spec.id) == lane
+        ]
+        if self.scenario.ego.lane == lane:
+            others.append(body(EGO_ID, self.scenario.ego.length_m))
+        for k in range(LANE_CHANGE_OVERLAP_SAMPLES + 1):
+            tau = duration_s * k / LANE_CHANGE_OVERLAP_SAMPLES
+            for o_rear, o_front, o_speed in others:
+                shift = (speed - o_speed) * tau
+                if rear + shift < o_front and o_rear < front + shift:
+                    return True
+        return False
+
     # --- reading ----------------------------------------------------------------------------
-    def _truth(self, collisions: tuple[str, ...]) -> TrafficTruth:
+    def _truth(
+        self, collisions: tuple[str, ...], occupied_starts: tuple[str, ...] = ()
+    ) -> TrafficTruth:
         x_ego, y_ego = libsumo.vehicle.getPosition(EGO_ID)
         vehicles = []
         for vehicle_id in libsumo.vehicle.getIDList():
@@ -286,4 +325,5 @@ class SumoTraffic:
             vehicles=tuple(vehicles),
             pedestrians=tuple(pedestrians),
             collisions=collisions,
+            lane_changes_into_occupied=occupied_starts,
         )

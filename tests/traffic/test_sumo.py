@@ -80,6 +80,8 @@ def test_collision_ends_the_run_and_is_reported():
     assert result.metrics["sim_time_s"] < 5.0
     assert result.metrics["min_gap_m"] <= 0.0
     assert result.trace["target_id"].iloc[-1] == "parked"
+    assert result.metrics["collision_with"] == "parked"
+    assert result.metrics["collision_t_s"] == pytest.approx(result.metrics["sim_time_s"])
 
 
 def test_run_ends_cleanly_at_the_end_of_the_road():
@@ -138,3 +140,43 @@ def test_a_lead_brakes_as_hard_as_its_profile_asks():
     at = trace.set_index(trace["t_s"].round(2))["v_lead_mps"]
     assert at[2.0] == pytest.approx(10.0, abs=0.6)
     assert at[3.1] == pytest.approx(0.0, abs=0.1)
+
+
+def _cut_in(gap_m: float, truck_speed_mps: float) -> dict:
+    return {
+        "title": "truck cut-in",
+        "duration_s": 6.0,
+        "road": {"lanes": 2},
+        "ego": {"speed_mps": 25.0, "set_speed_mps": 25.0},
+        "vehicles": [
+            {
+                "id": "truck",
+                "lane": 1,
+                "gap_m": gap_m,
+                "speed_mps": truck_speed_mps,
+                "length_m": 12.0,
+                "width_m": 2.5,
+                "lane_changes": [{"at_s": 0.5, "to_lane": 0, "duration_s": 1.5}],
+            }
+        ],
+    }
+
+
+def test_a_lane_change_into_occupied_space_is_an_event_and_the_collision_names_the_truck():
+    """A truck merging 10 m ahead at 10 m/s below the ego's speed takes the ego's space: the
+    scripted move still happens, and the bench reports it (issue 11)."""
+    result = run_scenario(parse_scenario(_cut_in(10.0, 15.0)), SimulationSettings(sensors="ideal"))
+    trace, metrics = result.trace, result.metrics
+    assert metrics["lane_changes_into_occupied"] == 1
+    starts = trace[trace["lane_change_into_occupied"] != ""]
+    assert list(starts["lane_change_into_occupied"]) == ["truck"]
+    assert starts["t_s"].iloc[0] == pytest.approx(0.55, abs=0.06)
+    if metrics["collision"]:
+        assert metrics["collision_with"] == "truck"
+        assert metrics["collision_t_s"] == pytest.approx(trace["t_s"][trace["collision"]].iloc[0])
+
+
+def test_a_lane_change_into_free_space_is_no_event():
+    result = run_scenario(parse_scenario(_cut_in(60.0, 25.0)), SimulationSettings(sensors="ideal"))
+    assert result.metrics["lane_changes_into_occupied"] == 0
+    assert result.metrics["collision_with"] is None
