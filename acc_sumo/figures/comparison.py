@@ -5,8 +5,7 @@ Five panels over one shared time axis, every controller's run overlaid in its ow
 distance ``gap`` with each run's safe distance ``d_safe`` (dashed), (d) distance error ``dd``,
 (e) the fuzzy-scheduled weights ``Q_d``, ``Q_v``, ``Q_a`` of the ``dynamic`` MPC; the sixth cell
 of the 3 x 2 grid is the key (colours, line styles). Drawn from the runs' trace tables alone
-(README "Outputs"), with ``matplotlib.figure.Figure`` and the Agg canvas, so no display and no
-pyplot state.
+(README "Outputs"): :func:`comparison_figure` draws it, :func:`plot_comparison` writes it.
 """
 
 from __future__ import annotations
@@ -18,16 +17,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-DPI = 120
-"""Resolution of the written PNG [dots per inch]."""
-CONTROLLER_STYLE: dict[str, dict] = {
-    "lqr": {"color": "tab:blue", "label": "LQR"},
-    "constant": {"color": "tab:orange", "label": "constant MPC"},
-    "dynamic": {"color": "tab:green", "label": "dynamic MPC"},
-}
-"""Colour and legend label per controller (plot styling as data); the same in every panel."""
-EXTRA_COLOURS: tuple[str, ...] = ("tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
-"""Colours of controllers not in :data:`CONTROLLER_STYLE`, in order of appearance."""
+from acc_sumo.figures.style import controller_styles, note, save_png
+
 EGO_LINE = {"linewidth": 1.6, "linestyle": "-"}
 """Line of the ego's own signals (``v_ego``, ``a_ego``, ``gap``, ``dd``)."""
 REFERENCE_LINE = {"linewidth": 1.1, "linestyle": "--", "alpha": 0.85}
@@ -52,15 +43,6 @@ PANELS: dict[str, dict[str, str]] = {
 """Title (with the paper's panel letter) and y label, with unit, of each panel."""
 
 
-def controller_styles(controllers: list[str]) -> dict[str, dict]:
-    """Colour and label of each controller: :data:`CONTROLLER_STYLE`, else the next extra colour."""
-    styles: dict[str, dict] = {}
-    extra = iter(EXTRA_COLOURS * (1 + len(controllers) // len(EXTRA_COLOURS)))
-    for name in controllers:
-        styles[name] = CONTROLLER_STYLE.get(name) or {"color": next(extra), "label": name}
-    return styles
-
-
 def _same_lead(traces: Mapping[str, pd.DataFrame]) -> bool:
     """Whether every run saw the same lead speed at the same times (then it is drawn once)."""
     frames = list(traces.values())
@@ -73,10 +55,6 @@ def _same_lead(traces: Mapping[str, pd.DataFrame]) -> bool:
         if not np.allclose(other["v_lead_mps"], first["v_lead_mps"], atol=1e-6, equal_nan=True):
             return False
     return True
-
-
-def _note(axes, text: str) -> None:
-    axes.text(0.5, 0.5, text, transform=axes.transAxes, ha="center", va="center", color="0.4")
 
 
 def _draw_key(key, styles: dict[str, dict], lead_once: bool) -> None:
@@ -107,15 +85,38 @@ def _draw_key(key, styles: dict[str, dict], lead_once: bool) -> None:
 
 
 def plot_comparison(traces: Mapping[str, pd.DataFrame], path: str | Path, title: str = "") -> Path:
+    """Paper Fig. 7/8 layout (:func:`comparison_figure`) written as a PNG to ``path`` (parent
+    folders created); returns the path."""
+    return save_png(comparison_figure(traces, title), path)
+
+
+def comparison_figure(traces: Mapping[str, pd.DataFrame], title: str = "") -> Figure:
     """Paper Fig. 7/8 layout: panels (a)-(e) with every controller's trace overlaid.
 
     ``traces`` maps a controller name to its run's trace table; order sets the legend order.
-    Writes a PNG to ``path`` (parent folders created) and returns the path.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     styles = controller_styles(list(traces))
     figure = Figure(figsize=(12.0, 10.0), layout="constrained")
+    axes, key = _panels(figure)
+    lead_once = bool(traces) and _same_lead(traces)
+    for name, trace in traces.items():
+        _draw_run(axes, trace, styles[name]["color"], lead_once)
+    if lead_once:
+        first = next(iter(traces.values()))
+        axes["speed"].plot(first["t_s"], first["v_lead_mps"], **COMMON_LEAD)
+    axes["dd"].axhline(0.0, color="0.5", linewidth=0.8)
+    _draw_weights(axes["weights"], traces.get(WEIGHTS_OF))
+    if not traces:
+        for name in ("speed", "accel", "gap", "dd"):
+            note(axes[name], "no successful run")
+    _label_panels(axes)
+    _draw_key(key, styles, lead_once)
+    figure.suptitle(title or "Controllers compared (cf. paper Fig. 7-8)", fontsize=13)
+    return figure
+
+
+def _panels(figure: Figure) -> tuple[dict, object]:
+    """The five panels of :data:`PANELS` over one shared time axis, and the key's cell."""
     grid = figure.add_gridspec(3, 2)
     speed = figure.add_subplot(grid[0, 0])
     axes = {
@@ -125,46 +126,39 @@ def plot_comparison(traces: Mapping[str, pd.DataFrame], path: str | Path, title:
         "dd": figure.add_subplot(grid[1, 1], sharex=speed),
         "weights": figure.add_subplot(grid[2, 0], sharex=speed),
     }
-    key = figure.add_subplot(grid[2, 1])
+    return axes, figure.add_subplot(grid[2, 1])
 
-    lead_once = bool(traces) and _same_lead(traces)
-    for name, trace in traces.items():
-        colour = styles[name]["color"]
-        t = trace["t_s"]
-        axes["speed"].plot(t, trace["v_ego_mps"], color=colour, **EGO_LINE)
-        if not lead_once:
-            axes["speed"].plot(t, trace["v_lead_mps"], color=colour, **REFERENCE_LINE)
-        axes["accel"].plot(t, trace["a_ego_mps2"], color=colour, **EGO_LINE)
-        axes["gap"].plot(t, trace["gap_m"], color=colour, **EGO_LINE)
-        axes["gap"].plot(t, trace["d_safe_m"], color=colour, **REFERENCE_LINE)
-        axes["dd"].plot(t, trace["dd_m"], color=colour, **EGO_LINE)
-    if lead_once:
-        first = next(iter(traces.values()))
-        axes["speed"].plot(first["t_s"], first["v_lead_mps"], **COMMON_LEAD)
-    axes["dd"].axhline(0.0, color="0.5", linewidth=0.8)
 
-    weights = traces.get(WEIGHTS_OF)
-    if weights is not None and {"Q_d", "Q_v", "Q_a"} <= set(weights.columns):
-        for column, style in WEIGHT_STYLE.items():
-            axes["weights"].plot(weights["t_s"], weights[column], linewidth=1.6, **style)
-        axes["weights"].legend(loc="best", fontsize=9)
-    else:
-        _note(axes["weights"], f"no {WEIGHTS_OF} MPC run")
-    if not traces:
-        for name in ("speed", "accel", "gap", "dd"):
-            _note(axes[name], "no successful run")
+def _draw_run(axes: dict, trace: pd.DataFrame, colour: str, lead_once: bool) -> None:
+    """One controller's signals in panels (a)-(d)."""
+    t = trace["t_s"]
+    axes["speed"].plot(t, trace["v_ego_mps"], color=colour, **EGO_LINE)
+    if not lead_once:
+        axes["speed"].plot(t, trace["v_lead_mps"], color=colour, **REFERENCE_LINE)
+    axes["accel"].plot(t, trace["a_ego_mps2"], color=colour, **EGO_LINE)
+    axes["gap"].plot(t, trace["gap_m"], color=colour, **EGO_LINE)
+    axes["gap"].plot(t, trace["d_safe_m"], color=colour, **REFERENCE_LINE)
+    axes["dd"].plot(t, trace["dd_m"], color=colour, **EGO_LINE)
 
+
+def _draw_weights(panel, trace: pd.DataFrame | None) -> None:
+    """Panel (e): the fuzzy-scheduled weights of the :data:`WEIGHTS_OF` run, if there is one."""
+    if trace is None or not {"Q_d", "Q_v", "Q_a"} <= set(trace.columns):
+        note(panel, f"no {WEIGHTS_OF} MPC run")
+        return
+    for column, style in WEIGHT_STYLE.items():
+        panel.plot(trace["t_s"], trace[column], linewidth=1.6, **style)
+    panel.legend(loc="best", fontsize=9)
+
+
+def _label_panels(axes: dict) -> None:
+    """Titles and y labels of :data:`PANELS`; time tick labels on each column's bottom panel."""
     for name, ax in axes.items():
         ax.set_title(PANELS[name]["title"], loc="left", fontweight="bold")
         ax.set_ylabel(PANELS[name]["ylabel"])
         ax.grid(True, alpha=0.3)
-    # One time axis: tick labels only on the bottom panel of each column.
     for name in ("speed", "accel", "gap"):
         axes[name].tick_params(labelbottom=False)
     for name in ("dd", "weights"):
         axes[name].set_xlabel("time t [s]")
         axes[name].tick_params(labelbottom=True)
-    _draw_key(key, styles, lead_once)
-    figure.suptitle(title or "Controllers compared (cf. paper Fig. 7-8)", fontsize=13)
-    figure.savefig(path, dpi=DPI, format="png")
-    return path

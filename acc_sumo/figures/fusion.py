@@ -11,8 +11,8 @@ from pathlib import Path
 import pandas as pd
 from matplotlib.figure import Figure
 
-DPI = 120
-"""Resolution of the written PNG [dots per inch]."""
+from acc_sumo.figures.style import save_png
+
 STYLE = {
     "ref": {"color": "black", "linewidth": 2.2, "label": "truth"},
     "radar": {
@@ -35,9 +35,12 @@ STYLE = {
 
 
 def plot_fusion(trace: pd.DataFrame, path: str | Path, title: str = "") -> Path:
+    """:func:`fusion_figure` written as a PNG to ``path`` (parent folders created)."""
+    return save_png(fusion_figure(trace, title), path)
+
+
+def fusion_figure(trace: pd.DataFrame, title: str = "") -> Figure:
     """Lateral and longitudinal position of the reference object over time, per source."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     figure = Figure(figsize=(10, 6.5), layout="constrained")
     lateral, longitudinal = figure.subplots(2, 1, sharex=True)
     for source, style in STYLE.items():
@@ -50,5 +53,4 @@ def plot_fusion(trace: pd.DataFrame, path: str | Path, title: str = "") -> Path:
     for axes in (lateral, longitudinal):
         axes.grid(alpha=0.3)
     figure.suptitle(title or "Radar, camera and fused target vs truth (cf. paper Fig. 10-11)")
-    figure.savefig(path, dpi=DPI)
-    return path
+    return figure

@@ -1,6 +1,7 @@
 """Fuzzy weight scheduler figures: membership functions (paper Fig. 3), output surfaces (Fig. 4).
 
-Drawn with ``matplotlib.figure.Figure`` and the Agg canvas, so no display and no pyplot state.
+:func:`membership_figure` and :func:`surfaces_figure` draw them (``matplotlib.figure.Figure``, Agg
+canvas, no pyplot state); the ``plot_*`` functions write them as PNGs.
 """
 
 from __future__ import annotations
@@ -18,9 +19,8 @@ from acc_sumo.controller.fuzzy import (
     membership,
     set_shapes,
 )
+from acc_sumo.figures.style import save_png
 
-DPI = 120
-"""Resolution of the written PNGs [dots per inch]."""
 AXIS_LABELS: dict[str, str] = {
     "dd": "dd [m]",
     "dv": "dv [m/s]",
@@ -49,13 +49,6 @@ SET_COLOURS: tuple[str, ...] = ("#1f77b4", "#2ca02c", "#7f7f7f", "#ff7f0e", "#d6
 """Line colour of the sets of a variable, from the most negative/tiny to the most positive/large."""
 
 
-def _save(fig: Figure, path: str | Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI, format="png")
-    return path
-
-
 def _label_position(kind: str, p: tuple[float, ...], lo: float, hi: float) -> float:
     """Where a set's name goes on the x axis: the triangle's peak, or inside the sigmoid's end."""
     if kind == "tri":
@@ -66,10 +59,12 @@ def _label_position(kind: str, p: tuple[float, ...], lo: float, hi: float) -> fl
 
 
 def plot_membership_functions(path: str | Path, params: FuzzyParams | None = None) -> Path:
-    """Paper Fig. 3: the sets of ``dd``, ``dv`` (top) and ``w_d``, ``w_v``, ``w_a`` (bottom).
+    """:func:`membership_figure` written as a PNG to ``path`` (parent folders created)."""
+    return save_png(membership_figure(params), path)
 
-    Writes a PNG to ``path`` (parent folders created) and returns the path.
-    """
+
+def membership_figure(params: FuzzyParams | None = None) -> Figure:
+    """Paper Fig. 3: the sets of ``dd``, ``dv`` (top) and ``w_d``, ``w_v``, ``w_a`` (bottom)."""
     params = params or FuzzyParams()
     fig = Figure(figsize=(12.0, 6.8), layout="constrained")
     grid = fig.add_gridspec(2, 6)
@@ -102,16 +97,20 @@ def plot_membership_functions(path: str | Path, params: FuzzyParams | None = Non
         ax.set_title(TITLES[variable])
         ax.grid(True, alpha=0.3)
     fig.suptitle("Fuzzy weight scheduler: membership functions (cf. paper Fig. 3)")
-    return _save(fig, path)
+    return fig
 
 
 def plot_output_surfaces(
     path: str | Path, params: FuzzyParams | None = None, grid: int = 61
 ) -> Path:
+    """:func:`surfaces_figure` written as a PNG to ``path`` (parent folders created)."""
+    return save_png(surfaces_figure(params, grid), path)
+
+
+def surfaces_figure(params: FuzzyParams | None = None, grid: int = 61) -> Figure:
     """Paper Fig. 4: ``w_d``, ``w_v``, ``w_a`` over ``(dd, dv)`` as 3-D surfaces.
 
-    ``grid`` points per input axis. Writes a PNG to ``path`` (parent folders created) and returns
-    the path.
+    ``grid`` points per input axis.
     """
     params = params or FuzzyParams()
     if grid < 2:
@@ -148,4 +147,4 @@ def plot_output_surfaces(
         ax.set_box_aspect(None, zoom=0.88)
     fig.suptitle("Fuzzy weight scheduler: output surfaces (cf. paper Fig. 4)")
     fig.subplots_adjust(left=0.03, right=0.99, bottom=0.03, top=0.93, wspace=0.12)
-    return _save(fig, path)
+    return fig

@@ -16,59 +16,24 @@ and the other runs go on.
 
 from __future__ import annotations
 
-import json
 import math
 import shutil
 import sys
 import traceback
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import NamedTuple
 
 import pandas as pd
 
+from acc_sumo.metrics import METRIC_INFO, SUMMARY_KEYS
 from acc_sumo.scenario import Scenario, load_scenario
-from acc_sumo.simulation import SimulationSettings, run_scenario
+from acc_sumo.simulation import RunResult, SimulationSettings, run_scenario
+from acc_sumo.studies.progress import Progress, as_progress
 
 DECIMALS = 3
 """Decimals of the numbers in ``comparison.md`` (the best mark compares the shown values)."""
 FAILED_CELL = "*failed*"
 """Cell of a failed run in ``comparison.md`` (the error is listed under the table)."""
-
-
-class _FallbackInfo(NamedTuple):
-    """Stands in for ``acc_sumo.metrics.MetricInfo`` while that table does not exist."""
-
-    label: str
-    unit: str
-    better: str | None
-
-
-FALLBACK_METRICS: tuple[str, ...] = (
-    "collision",
-    "min_gap_m",
-    "min_ttc_s",
-    "max_accel_mps2",
-    "max_decel_mps2",
-    "max_abs_jerk_mps3",
-    "max_speed_mps",
-    "final_speed_mps",
-)
-"""Rows of the comparison when ``acc_sumo.metrics`` has no ``METRIC_INFO`` (no best mark)."""
-
-
-def metric_info() -> dict:
-    """``acc_sumo.metrics.METRIC_INFO`` (key -> label, unit, better), looked up on each call.
-
-    If the metrics module does not define it, the :data:`FALLBACK_METRICS` with their keys as
-    labels and no ``better``, so no value is marked best.
-    """
-    from acc_sumo import metrics
-
-    info = getattr(metrics, "METRIC_INFO", None)
-    if info:
-        return dict(info)
-    return {key: _FallbackInfo(label=key, unit="", better=None) for key in FALLBACK_METRICS}
 
 
 @dataclass
@@ -166,7 +131,7 @@ def _run_one(
     """One run written to ``directory``; an exception is caught and recorded."""
     outcome = RunOutcome(controller=settings.controller, directory=directory)
     directory.mkdir(parents=True, exist_ok=True)
-    for stale in ("trace.parquet", "metrics.json", "error.txt"):
+    for stale in (RunResult.TRACE_FILE, RunResult.METRICS_FILE, "error.txt"):
         (directory / stale).unlink(missing_ok=True)
     try:
         result = run_scenario(scenario, settings)
@@ -175,9 +140,9 @@ def _run_one(
         (directory / "error.txt").write_text(traceback.format_exc())
         return outcome
     outcome.trace = result.trace
-    outcome.metrics = {"scenario_file": str(scenario_file), **result.metrics}
-    result.trace.to_parquet(directory / "trace.parquet", index=False)
-    (directory / "metrics.json").write_text(json.dumps(outcome.metrics, indent=2) + "\n")
+    source = {"scenario_file": str(scenario_file)}
+    outcome.metrics = {**source, **result.metrics}  # as metrics.json has it
+    result.write(directory, source)
     return outcome
 
 
@@ -189,14 +154,14 @@ def comparison_table(runs: dict[str, RunOutcome]) -> pd.DataFrame:
     """One row per metric of ``METRIC_INFO`` that some run reports, one column per controller.
 
     Columns ``metric``, ``label``, ``unit``, then each controller: its value (``None`` when the
-    run does not report it) or, for a failed run, ``failed: <error>`` in every row.
+    run does not report it) or, for a failed run, ``failed: <error>`` in every row. When no run
+    completed, the rows are the headline metrics (:data:`acc_sumo.metrics.SUMMARY_KEYS`).
     """
-    info = metric_info()
     reported = {key for run in runs.values() if run.ok for key in run.metrics}
-    keys = [key for key in info if key in reported] if reported else list(info)
+    keys = [key for key in METRIC_INFO if key in reported] if reported else list(SUMMARY_KEYS)
     rows = []
     for key in keys:
-        row = {"metric": key, "label": info[key].label, "unit": info[key].unit}
+        row = {"metric": key, "label": METRIC_INFO[key].label, "unit": METRIC_INFO[key].unit}
         for name, run in runs.items():
             row[name] = run.metrics.get(key) if run.ok else f"failed: {run.error}"
         rows.append(row)
@@ -230,39 +195,34 @@ def _format(value: object) -> str:
     return str(value).replace("|", "\\|").replace("\n", " ")
 
 
+def _markdown_row(record: dict, runs: dict[str, RunOutcome]) -> str:
+    """One metric's row of ``comparison.md``: failed runs as :data:`FAILED_CELL`, best in bold."""
+    info = METRIC_INFO.get(record["metric"])
+    better = info.better if info is not None else None
+    best = best_controllers({name: record[name] for name in runs if runs[name].ok}, better)
+    cells = []
+    for name, run in runs.items():
+        text = _format(record[name])
+        cells.append(FAILED_CELL if not run.ok else f"**{text}**" if name in best else text)
+    return (
+        f"| `{record['metric']}` | {_format(record['label'])} | {_format(record['unit'])} | "
+        f"{better or ''} | " + " | ".join(cells) + " |"
+    )
+
+
 def comparison_markdown(comparison: ScenarioComparison, table: pd.DataFrame) -> str:
     """``comparison.md``: the table with the best value of each row in bold."""
-    info = metric_info()
     controllers = list(comparison.runs)
-    marking = (
-        "**Bold**: the best value of the row (`better`: which direction is better)."
-        if not any(isinstance(item, _FallbackInfo) for item in info.values())
-        else "No best values marked (`acc_sumo.metrics.METRIC_INFO` is not available)."
-    )
     lines = [
         f"# {comparison.title}",
         "",
-        f"Scenario file: `{comparison.scenario_file}`. {marking}",
+        f"Scenario file: `{comparison.scenario_file}`. "
+        "**Bold**: the best value of the row (`better`: which direction is better).",
         "",
         "| metric | label | unit | better | " + " | ".join(controllers) + " |",
         "|---|---|---|---|" + "---:|" * len(controllers),
+        *(_markdown_row(record, comparison.runs) for record in table.to_dict("records")),
     ]
-    for record in table.to_dict("records"):
-        better = getattr(info.get(record["metric"]), "better", None)
-        values = {name: record[name] for name in controllers if comparison.runs[name].ok}
-        best = best_controllers(values, better)
-        cells = [
-            FAILED_CELL
-            if not comparison.runs[name].ok
-            else f"**{_format(record[name])}**"
-            if name in best
-            else _format(record[name])
-            for name in controllers
-        ]
-        lines.append(
-            f"| `{record['metric']}` | {_format(record['label'])} | {_format(record['unit'])} | "
-            f"{better or ''} | " + " | ".join(cells) + " |"
-        )
     failed = [run for run in comparison.runs.values() if not run.ok]
     if failed:
         lines += ["", "Failed runs:", ""]
@@ -297,26 +257,20 @@ def compare(
     out_dir: Path,
     settings: SimulationSettings | None = None,
     *,
-    progress: bool = True,
-    **overrides: object,
+    progress: Progress | None = None,
 ) -> ComparisonResult:
     """Run every (scenario, controller) pair in turn and write the comparison (module docstring).
 
-    ``settings`` (default: :class:`SimulationSettings()`) with ``overrides`` (any of its fields
-    but ``controller``, e.g. ``sensors="ideal"``, ``solver="osqp"``) apply to every run; the
-    controller is each of ``controllers`` in turn. A tqdm bar over the pairs goes to stderr when
-    ``progress``. All scenario files are loaded first, so a malformed one raises
-    :class:`~acc_sumo.scenario.ScenarioError` before any simulation time is spent. An exception
-    inside a run is recorded in its :class:`RunOutcome` and never stops the others.
+    ``settings`` (default: ``SimulationSettings()``) apply to every run, with its
+    ``controller`` replaced by each of ``controllers`` in turn. ``progress`` is told the pairs
+    done, labelled ``<scenario> / <controller>``. All scenario files are loaded first, so a
+    malformed one raises :class:`~acc_sumo.scenario.ScenarioError` before any simulation time
+    is spent. An exception inside a run is recorded in its :class:`RunOutcome` and never stops
+    the others.
     """
-    from acc_sumo.figures.comparison import plot_comparison
-
-    if "controller" in overrides:
-        raise TypeError("compare() takes the controllers as a list, not a 'controller' override")
-    settings = replace(settings or SimulationSettings(), **overrides)
+    settings = settings or SimulationSettings()
     out_dir = Path(out_dir)
     paths = [Path(p) for p in scenario_paths]
-    controllers = list(dict.fromkeys(controllers))
     scenarios = [load_scenario(path) for path in paths]
     comparisons = {
         name: ScenarioComparison(name, path, scenario.title, directory=out_dir / name)
@@ -325,29 +279,26 @@ def compare(
     pairs = [
         (comparison, scenario, controller)
         for comparison, scenario in zip(comparisons.values(), scenarios, strict=True)
-        for controller in controllers
+        for controller in dict.fromkeys(controllers)
     ]
-    bar = None
-    if progress:
-        from tqdm import tqdm
+    if progress is not None:
+        progress(0, len(pairs), "")
+    for done, (comparison, scenario, controller) in enumerate(pairs, start=1):
+        comparison.runs[controller] = _run_one(
+            scenario,
+            comparison.scenario_file,
+            replace(settings, controller=controller),
+            comparison.directory / controller,
+        )
+        if progress is not None:
+            progress(done, len(pairs), f"{comparison.name} / {controller}")
+    summary = _write_tables(comparisons, out_dir)
+    _draw_figures(comparisons)
+    return ComparisonResult(out_dir=out_dir, scenarios=comparisons, summary=summary)
 
-        bar = tqdm(total=len(pairs), unit="run", desc="compare", file=sys.stderr, disable=None)
-    try:
-        for comparison, scenario, controller in pairs:
-            if bar is not None:
-                bar.set_postfix_str(f"{comparison.name} / {controller}")
-            comparison.runs[controller] = _run_one(
-                scenario,
-                comparison.scenario_file,
-                replace(settings, controller=controller),
-                comparison.directory / controller,
-            )
-            if bar is not None:
-                bar.update(1)
-    finally:
-        if bar is not None:
-            bar.close()
 
+def _write_tables(comparisons: dict[str, ScenarioComparison], out_dir: Path) -> pd.DataFrame:
+    """Each scenario's ``scenario.toml``, ``comparison.csv`` and ``.md``; ``summary.csv``."""
     summary_rows: list[dict] = []
     for comparison in comparisons.values():
         comparison.directory.mkdir(parents=True, exist_ok=True)
@@ -360,11 +311,17 @@ def compare(
     summary = pd.DataFrame(summary_rows, columns=["scenario", "controller", "metric", "value"])
     out_dir.mkdir(parents=True, exist_ok=True)
     summary.to_csv(out_dir / "summary.csv", index=False)
-    # Figures last: every table is on disk before any drawing could fail.
+    return summary
+
+
+def _draw_figures(comparisons: dict[str, ScenarioComparison]) -> None:
+    """Each scenario's ``comparison.png``; drawn last, so every table is on disk before any
+    drawing could fail."""
+    from acc_sumo.figures.comparison import plot_comparison
+
     for comparison in comparisons.values():
         traces = {name: run.trace for name, run in comparison.runs.items() if run.ok}
         plot_comparison(traces, comparison.figure_path, comparison.title)
-    return ComparisonResult(out_dir=out_dir, scenarios=comparisons, summary=summary)
 
 
 def compare_main(
@@ -373,19 +330,19 @@ def compare_main(
     out: Path,
     sensors: str = "fusion",
     solver: str | None = None,
-    progress: bool = True,
+    progress: Progress | None = None,
 ) -> int:
     """Command-line front end of :func:`compare`: prints what was written.
 
     Returns 0, or 1 if any run failed (the others' results are written all the same).
     """
-    result = compare(
-        scenarios, controllers, Path(out), sensors=sensors, solver=solver, progress=progress
-    )
+    settings = SimulationSettings(sensors=sensors, solver=solver)
+    progress = as_progress(progress, "compare")
+    result = compare(scenarios, controllers, Path(out), settings, progress=progress)
     for comparison in result.scenarios.values():
         print(f"{comparison.name}: {comparison.title}")
         for name, run in comparison.runs.items():
-            where = run.directory / ("trace.parquet" if run.ok else "error.txt")
+            where = run.directory / (RunResult.TRACE_FILE if run.ok else "error.txt")
             print(f"  {name:<10} {'ok' if run.ok else 'FAILED: ' + run.error}  ({where})")
         print(
             f"  wrote {comparison.csv_path}, {comparison.markdown_path.name} and "

@@ -4,6 +4,10 @@ The paper's simulation cases (Fig. 7, 8) ran in MATLAB/Simulink with CarSim and 
 models, so they run here with ``--sensors ideal``; its vehicle experiments (Fig. 10-13,
 Table 3) used the real radar and camera, so they run with the fused sensors. The presets
 follow the paper (``simulation`` / ``experiment``); nothing is tuned per case.
+
+The paper's printed numbers are data (:data:`PAPER_FIG7`, ...), its qualitative claims are
+records (:data:`CLAIMS`) judged by one function (:func:`judge`), and every sentence of the
+report that states a number computes it from the runs (:data:`WHY_NOT`).
 """
 
 from __future__ import annotations
@@ -11,17 +15,20 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import subprocess
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
+from typing import Literal
 
-from acc_sumo.figures.comparison import plot_comparison
-from acc_sumo.figures.fusion import plot_fusion
-from acc_sumo.figures.fuzzy import plot_membership_functions, plot_output_surfaces
-from acc_sumo.metrics import PAPER_TABLE3_KEYS
+from acc_sumo.controller import PRESETS
+from acc_sumo.controller.presets import Weights
+from acc_sumo.metrics import METRIC_INFO, PAPER_TABLE3_KEYS
 from acc_sumo.scenario import load_scenario
+from acc_sumo.sensors.preprocess import PreprocessParams
 from acc_sumo.simulation import SimulationSettings, run_scenario
 from acc_sumo.studies.compare import compare
+from acc_sumo.studies.progress import Progress, as_progress
 
 SOURCE_ROOT = Path(__file__).resolve().parents[2]
 """The checkout this module lives in (an editable install); site-packages otherwise."""
@@ -46,6 +53,11 @@ def scenario_dir(explicit: Path | None = None) -> Path:
 
 
 CONTROLLERS = ("lqr", "constant", "dynamic")
+"""The paper's three follow laws, in its order."""
+MPC_CONTROLLERS = ("constant", "dynamic")
+"""The two MPCs (the soft constraints' owners)."""
+NAMES = {"lqr": "LQR", "constant": "constant MPC", "dynamic": "dynamic MPC"}
+"""Each controller in the report's prose."""
 
 PAPER_FIG7 = {  # SPEC section 10, as printed
     "max_decel_mps2": {"lqr": -4.4, "constant": -4.0, "dynamic": -5.5},
@@ -66,29 +78,226 @@ PAPER_TABLE3 = {
     "min_gap_m": {"lqr": 2.880, "constant": 1.963, "dynamic": 3.229},
     "max_distance_error_m": {"lqr": -1.186, "constant": -2.213, "dynamic": -0.890},
 }
+FIG12_WEIGHTS: tuple[Weights, ...] = ((10.0, 10.0, 10.0), (10.0, 10.0, 25.0))
+"""``(Q_d, Q_v, Q_a)`` of the two constant-MPC runs of Fig. 12."""
+FIG12_ROWS = (
+    "max_accel_mps2",
+    "max_decel_mps2",
+    "min_gap_m",
+    "max_distance_error_m",
+    "rms_accel_mps2",
+)
+"""Rows of the report's Fig. 12 table."""
+FUSION_SOURCES = ("radar_raw", "camera_raw", "radar", "camera", "fused")
+"""Rows of the report's Fig. 10-11 table: each estimate of the crossing person."""
 
 
-@dataclass
+def weights_label(weights: Weights) -> str:
+    """``[10,10,25]``: the name of a Fig. 12 run."""
+    return "[" + ",".join(f"{w:g}" for w in weights) + "]"
+
+
+@dataclass(frozen=True)
+class ComparisonCase:
+    """A case that runs the three controllers on one scenario through :func:`compare`."""
+
+    key: str
+    """Name of its numbers in :class:`PaperRuns` and in :data:`CLAIMS`."""
+    figure: str
+    """The paper's figure or table (``Fig. 7``)."""
+    subject: str
+    """What happens, in two words."""
+    scenario: str
+    """Scenario file under the scenario folder."""
+    sensors: str
+    """``ideal`` for the paper's simulations, ``fusion`` for its vehicle experiments."""
+    paper: Mapping[str, Mapping[str, float | str]]
+    """The paper's printed numbers: metric -> controller -> value."""
+
+    @property
+    def stem(self) -> str:
+        """Output folder of the comparison (the scenario file's stem)."""
+        return Path(self.scenario).stem
+
+
+FIG7 = ComparisonCase("fig7", "Fig. 7", "cut-in", "cut_in/paper_fig7.toml", "ideal", PAPER_FIG7)
+FIG8 = ComparisonCase("fig8", "Fig. 8", "approach", "approach/paper_fig8.toml", "ideal", PAPER_FIG8)
+TABLE3 = ComparisonCase(
+    "table3",
+    "Table 3 and Fig. 13",
+    "stopped target",
+    "stop_and_go/paper_table3.toml",
+    "fusion",
+    {key: PAPER_TABLE3[key] for key in PAPER_TABLE3_KEYS},
+)
+COMPARISONS: tuple[ComparisonCase, ...] = (FIG7, FIG8, TABLE3)
+"""The comparison cases, in the report's order."""
+FIG12_SCENARIO = "experiment/paper_fig12.toml"
+FUSION_SCENARIO = "fusion/person_crossing.toml"
+
+
+# --------------------------------------------------------------------------------------------
+# The paper's claims, as records.
+
+Direction = Literal["lowest", "highest"]
+
+
+@dataclass(frozen=True)
+class Check:
+    """Of the runs (or sensor sources) ``among``, ``expected`` has the ``direction`` value."""
+
+    label: str
+    """The number in words, as the report's evidence names it (``min gap``)."""
+    metric: str
+    """Metric key; with ``{}`` standing for each of ``among`` when they are the sources of one
+    run (``{}_lat_rmse_m``)."""
+    direction: Direction
+    expected: str = "dynamic"
+    among: tuple[str, ...] = CONTROLLERS
+    paper: Mapping[str, float | str] = field(default_factory=dict)
+    """The paper's printed values by name (empty: it prints none)."""
+
+
+@dataclass(frozen=True)
 class Claim:
-    """One of the paper's qualitative claims and whether our numbers reproduce it."""
+    """One of the paper's qualitative claims (SPEC section 10): all its checks must hold."""
+
+    case: str
+    """The paper's figure or table, with its subject."""
+    text: str
+    """The claim, in words."""
+    runs: str
+    """Whose numbers: a :class:`ComparisonCase` key, ``fig12`` or ``fusion``."""
+    checks: tuple[Check, ...]
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """A claim judged on our numbers."""
 
     case: str
     text: str
     holds: bool
     evidence: str
+    """Our numbers behind the verdict."""
+    paper: str
+    """The paper's printed numbers for the same checks (``-`` when it prints none)."""
 
 
-def _metrics(out: Path, stem: str) -> dict[str, dict]:
-    """Metrics of each controller of one comparison, read back from disk."""
-    result = {}
-    for controller in CONTROLLERS:
-        path = out / stem / controller / "metrics.json"
-        if path.exists():
-            result[controller] = json.loads(path.read_text())
-    return result
+FIG12_LOW, FIG12_HIGH = (weights_label(w) for w in FIG12_WEIGHTS)
+TABLE3_MIN_GAP = Claim(
+    "Table 3",
+    "dynamic MPC keeps the largest minimum distance",
+    "table3",
+    (Check("min gap", "min_gap_m", "highest", paper=PAPER_TABLE3["min_gap_m"]),),
+)
+CLAIMS: tuple[Claim, ...] = (
+    Claim(
+        "Fig. 7 cut-in",
+        "dynamic MPC keeps the largest minimum gap",
+        "fig7",
+        (Check("min gap", "min_gap_m", "highest", paper=PAPER_FIG7["min_gap_m"]),),
+    ),
+    Claim(
+        "Fig. 7 cut-in",
+        "dynamic MPC brakes hardest",
+        "fig7",
+        (
+            Check(
+                "max deceleration", "max_decel_mps2", "lowest", paper=PAPER_FIG7["max_decel_mps2"]
+            ),
+        ),
+    ),
+    Claim(
+        "Fig. 8 approach",
+        "dynamic MPC has the smallest peak acceleration",
+        "fig8",
+        (
+            Check(
+                "max acceleration", "max_accel_mps2", "lowest", paper=PAPER_FIG8["max_accel_mps2"]
+            ),
+        ),
+    ),
+    Claim(
+        "Fig. 8 approach",
+        "dynamic MPC overshoots the lead's speed least",
+        "fig8",
+        (Check("max speed", "max_speed_mps", "lowest", paper=PAPER_FIG8["max_speed_mps"]),),
+    ),
+    Claim(
+        "Table 3",
+        "dynamic MPC has the lowest maximum jerk",
+        "table3",
+        (
+            Check(
+                "max abs jerk",
+                "max_abs_jerk_mps3",
+                "lowest",
+                paper=PAPER_TABLE3["max_abs_jerk_mps3"],
+            ),
+        ),
+    ),
+    Claim(
+        "Table 3",
+        "dynamic MPC has the lowest average jerk",
+        "table3",
+        (
+            Check(
+                "mean abs jerk",
+                "average_abs_jerk_mps3",
+                "lowest",
+                paper=PAPER_TABLE3["average_abs_jerk_mps3"],
+            ),
+        ),
+    ),
+    TABLE3_MIN_GAP,
+    Claim(
+        "Table 3",
+        "dynamic MPC has the smallest distance error while too close",
+        "table3",
+        (
+            Check(
+                "most negative dd",
+                "max_distance_error_m",
+                "highest",
+                paper=PAPER_TABLE3["max_distance_error_m"],
+            ),
+        ),
+    ),
+    Claim(
+        "Fig. 12",
+        "a larger Q_a lowers the acceleration",
+        "fig12",
+        (
+            Check(
+                "max acceleration", "max_accel_mps2", "lowest", FIG12_HIGH, (FIG12_LOW, FIG12_HIGH)
+            ),
+        ),
+    ),
+    Claim(
+        "Fig. 10-11 fusion",
+        "the fused target is better laterally than the radar, longitudinally than the camera, "
+        "and loses fewer frames than either",
+        "fusion",
+        (
+            Check("lateral RMSE", "{}_lat_rmse_m", "lowest", "fused", ("fused", "radar")),
+            Check("longitudinal RMSE", "{}_long_rmse_m", "lowest", "fused", ("fused", "camera")),
+            Check(
+                "lost fraction",
+                "{}_lost_fraction",
+                "lowest",
+                "fused",
+                ("fused", "radar_raw", "camera_raw"),
+            ),
+        ),
+    ),
+)
+"""The paper's qualitative claims, in the report's order."""
 
 
-def _fmt(value) -> str:
+def shown(value) -> str:
+    """A number as the report shows it: 3 significant digits (1 decimal from 100), ``-`` for
+    none, text as it is."""
     if value is None:
         return "-"
     if isinstance(value, float):
@@ -96,131 +305,150 @@ def _fmt(value) -> str:
     return str(value)
 
 
-def _table(rows: dict[str, dict], ours: dict[str, dict]) -> str:
-    head = "| metric | " + " | ".join(f"paper {c} | ours {c}" for c in CONTROLLERS) + " |"
-    lines = [head, "|---" * (1 + 2 * len(CONTROLLERS)) + "|"]
-    for key, paper in rows.items():
-        cells = []
-        for c in CONTROLLERS:
-            cells += [_fmt(paper.get(c)), _fmt(ours.get(c, {}).get(key))]
-        lines.append(f"| `{key}` | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+def _check_values(check: Check, numbers: Mapping) -> dict[str, float]:
+    """The values of ``check.metric`` that ``numbers`` holds, by name, in ``among`` order."""
+    if "{}" in check.metric:
+        found = {name: numbers.get(check.metric.format(name)) for name in check.among}
+    else:
+        found = {name: numbers.get(name, {}).get(check.metric) for name in check.among}
+    return {name: value for name, value in found.items() if value is not None}
 
 
-def _ranked(ours: dict[str, dict], key: str, best: Callable[[list], object]) -> tuple[str, str]:
-    values = {c: ours[c].get(key) for c in CONTROLLERS if ours.get(c, {}).get(key) is not None}
-    winner = best(values, key=values.get) if values else ""
-    return winner, ", ".join(f"{c} {_fmt(v)}" for c, v in values.items())
+def _listing(check: Check, values: Mapping[str, object]) -> str:
+    """``min gap: lqr 8.06, constant 10.8, dynamic 11.4 m``."""
+    info = METRIC_INFO.get(check.metric.format(check.expected))
+    unit = f" {info.unit}" if info is not None and info.unit else ""
+    listed = ", ".join(f"{name} {shown(value)}" for name, value in values.items())
+    return f"{check.label}: {listed or 'no values'}{unit}"
 
 
-def claims(fig7: dict, fig8: dict, table3: dict, fig12: dict, fusion: dict) -> list[Claim]:
-    """The paper's qualitative claims (SPEC section 10), judged on our numbers."""
-    out = []
-    winner, text = _ranked(fig7, "min_gap_m", max)
-    out.append(
-        Claim(
-            "Fig. 7 cut-in",
-            "dynamic MPC keeps the largest minimum gap",
-            winner == "dynamic",
-            f"min gap: {text} m",
-        )
+def _holds(check: Check, values: Mapping[str, float]) -> bool:
+    """Whether ``check.expected`` has a value strictly better than every other one."""
+    if check.expected not in values:
+        return False
+    mine = values[check.expected]
+    others = [value for name, value in values.items() if name != check.expected]
+    if check.direction == "lowest":
+        return all(mine < other for other in others)
+    return all(mine > other for other in others)
+
+
+def judge(claim: Claim, numbers: Mapping[str, Mapping]) -> Verdict:
+    """``claim`` judged on ``numbers`` (by :attr:`Claim.runs`: run name -> metrics, or one
+    run's metrics for checks over its sources)."""
+    mine = numbers.get(claim.runs) or {}
+    values = [_check_values(check, mine) for check in claim.checks]
+    paper = [_listing(check, check.paper) for check in claim.checks if check.paper]
+    return Verdict(
+        case=claim.case,
+        text=claim.text,
+        holds=all(_holds(c, v) for c, v in zip(claim.checks, values, strict=True)),
+        evidence="; ".join(_listing(c, v) for c, v in zip(claim.checks, values, strict=True)),
+        paper="; ".join(paper) or "-",
     )
-    winner, text = _ranked(fig7, "max_decel_mps2", min)
-    out.append(
-        Claim(
-            "Fig. 7 cut-in",
-            "dynamic MPC brakes hardest",
-            winner == "dynamic",
-            f"max deceleration: {text} m/s^2",
-        )
+
+
+def claims(fig7: dict, fig8: dict, table3: dict, fig12: dict, fusion: dict) -> list[Verdict]:
+    """Every claim of :data:`CLAIMS` judged on our numbers (the fusion run's metrics, the
+    others per run name)."""
+    numbers = {"fig7": fig7, "fig8": fig8, "table3": table3, "fig12": fig12, "fusion": fusion}
+    return [judge(claim, numbers) for claim in CLAIMS]
+
+
+# --------------------------------------------------------------------------------------------
+# Running the cases.
+
+
+@dataclass
+class PaperRuns:
+    """What the report is written from: every case's numbers and scenario title."""
+
+    numbers: dict[str, dict] = field(default_factory=dict)
+    """Per case key (:class:`ComparisonCase` keys, ``fig12``, ``fusion``): run name -> metrics;
+    for ``fusion`` the one run's metrics."""
+    titles: dict[str, str] = field(default_factory=dict)
+    """Per case key, the scenario's title."""
+
+
+def _run_comparison(case: ComparisonCase, folder: Path, out: Path, runs: PaperRuns) -> None:
+    result = compare(
+        [folder / case.scenario], list(CONTROLLERS), out, SimulationSettings(sensors=case.sensors)
     )
-    winner, text = _ranked(fig8, "max_accel_mps2", min)
-    out.append(
-        Claim(
-            "Fig. 8 approach",
-            "dynamic MPC has the smallest peak acceleration",
-            winner == "dynamic",
-            f"max acceleration: {text} m/s^2",
-        )
-    )
-    winner, text = _ranked(fig8, "max_speed_mps", min)
-    out.append(
-        Claim(
-            "Fig. 8 approach",
-            "dynamic MPC overshoots the lead's speed least",
-            winner == "dynamic",
-            f"max speed: {text} m/s",
-        )
-    )
-    winner, text = _ranked(table3, "max_abs_jerk_mps3", min)
-    out.append(
-        Claim(
-            "Table 3",
-            "dynamic MPC has the lowest maximum jerk",
-            winner == "dynamic",
-            f"max abs jerk: {text} m/s^3",
-        )
-    )
-    winner, text = _ranked(table3, "average_abs_jerk_mps3", min)
-    out.append(
-        Claim(
-            "Table 3",
-            "dynamic MPC has the lowest average jerk",
-            winner == "dynamic",
-            f"mean abs jerk: {text} m/s^3",
-        )
-    )
-    winner, text = _ranked(table3, "min_gap_m", max)
-    out.append(
-        Claim(
-            "Table 3",
-            "dynamic MPC keeps the largest minimum distance",
-            winner == "dynamic",
-            f"min gap: {text} m",
-        )
-    )
-    winner, text = _ranked(table3, "max_distance_error_m", max)
-    out.append(
-        Claim(
-            "Table 3",
-            "dynamic MPC has the smallest distance error while too close",
-            winner == "dynamic",
-            f"most negative dd: {text} m",
-        )
-    )
-    low, high = fig12.get("[10,10,10]", {}), fig12.get("[10,10,25]", {})
-    if low and high:
-        out.append(
-            Claim(
-                "Fig. 12",
-                "a larger Q_a lowers the acceleration",
-                high["max_accel_mps2"] < low["max_accel_mps2"],
-                f"max acceleration: [10,10,10] {_fmt(low['max_accel_mps2'])}, "
-                f"[10,10,25] {_fmt(high['max_accel_mps2'])} m/s^2",
-            )
-        )
-    if fusion:
-        lat = fusion["fused_lat_rmse_m"] < fusion["radar_lat_rmse_m"]
-        lon = fusion["fused_long_rmse_m"] < fusion["camera_long_rmse_m"]
-        lost = fusion["fused_lost_fraction"] < min(
-            fusion["radar_raw_lost_fraction"], fusion["camera_raw_lost_fraction"]
-        )
-        out.append(
-            Claim(
-                "Fig. 10-11 fusion",
-                "the fused target is better laterally than the radar, "
-                "longitudinally than the camera, and loses fewer frames than either",
-                lat and lon and lost,
-                f"lateral RMSE fused {_fmt(fusion['fused_lat_rmse_m'])} vs radar "
-                f"{_fmt(fusion['radar_lat_rmse_m'])} m; longitudinal fused "
-                f"{_fmt(fusion['fused_long_rmse_m'])} vs camera "
-                f"{_fmt(fusion['camera_long_rmse_m'])} m; lost fused "
-                f"{_fmt(fusion['fused_lost_fraction'])} vs radar "
-                f"{_fmt(fusion['radar_raw_lost_fraction'])}, camera "
-                f"{_fmt(fusion['camera_raw_lost_fraction'])}",
-            )
-        )
-    return out
+    comparison = result.scenarios[case.stem]
+    runs.titles[case.key] = comparison.title
+    runs.numbers[case.key] = {c: r.metrics for c, r in comparison.runs.items() if r.ok}
+
+
+def _run_fuzzy(folder: Path, out: Path, runs: PaperRuns) -> None:
+    from acc_sumo.figures.fuzzy import plot_membership_functions, plot_output_surfaces
+
+    plot_membership_functions(out / "fig3_membership.png")
+    plot_output_surfaces(out / "fig4_surfaces.png")
+
+
+def _run_fusion(folder: Path, out: Path, runs: PaperRuns) -> None:
+    from acc_sumo.figures.fusion import plot_fusion
+
+    crossing = load_scenario(folder / FUSION_SCENARIO)
+    result = run_scenario(crossing, SimulationSettings(controller="dynamic"))
+    result.write(out / "person_crossing")
+    plot_fusion(result.trace, out / "fig10_11_fusion.png", crossing.title)
+    runs.titles["fusion"], runs.numbers["fusion"] = crossing.title, result.metrics
+
+
+def _run_fig12(folder: Path, out: Path, runs: PaperRuns) -> None:
+    from acc_sumo.figures.comparison import plot_comparison
+
+    scenario = load_scenario(folder / FIG12_SCENARIO)
+    traces, metrics = {}, {}
+    for weights in FIG12_WEIGHTS:
+        label = weights_label(weights)
+        settings = SimulationSettings(controller="constant", constant_weights=weights)
+        result = run_scenario(scenario, settings)
+        traces[f"constant {label}"], metrics[label] = result.trace, result.metrics
+    plot_comparison(traces, out / "fig12_weights.png", scenario.title)
+    (out / "fig12_metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    runs.titles["fig12"], runs.numbers["fig12"] = scenario.title, metrics
+
+
+def _steps() -> list[tuple[str, Callable[[Path, Path, PaperRuns], None]]]:
+    """``run_paper``'s steps in order: name, and what it does with (folder, out, runs)."""
+    return [
+        ("fuzzy", _run_fuzzy),
+        ("fig7", partial(_run_comparison, FIG7)),
+        ("fig8", partial(_run_comparison, FIG8)),
+        ("fusion", _run_fusion),
+        ("fig12", _run_fig12),
+        ("table3", partial(_run_comparison, TABLE3)),
+    ]
+
+
+def run_paper(out: Path, progress: Progress | None = None, scenarios: Path | None = None) -> Path:
+    """Run every case, write the figures and tables under ``out`` and ``out/REPORT.md``.
+
+    ``progress`` is told the steps done (a case each, then the report), labelled by name.
+    """
+    progress = as_progress(progress, "paper", unit="case")
+    folder = scenario_dir(scenarios)
+    out.mkdir(parents=True, exist_ok=True)
+    steps = _steps()
+    total = len(steps) + 1
+    if progress is not None:
+        progress(0, total, "")
+    runs = PaperRuns()
+    for done, (name, step) in enumerate(steps, start=1):
+        step(folder, out, runs)
+        if progress is not None:
+            progress(done, total, name)
+    (out / "summary.csv").unlink(missing_ok=True)  # per-scenario tables are the record
+    report = write_report(out, runs, folder.parent)
+    if progress is not None:
+        progress(total, total, "report")
+    return report
+
+
+# --------------------------------------------------------------------------------------------
+# The report.
 
 
 def _git_revision(root: Path) -> str:
@@ -234,166 +462,284 @@ def _git_revision(root: Path) -> str:
     return revision + ("+local changes" if dirty.stdout.strip() else "")
 
 
-def run_paper(out: Path, progress: bool = True, scenarios: Path | None = None) -> Path:
-    """Run every case, write the figures and tables under ``out`` and ``out/REPORT.md``."""
-    from tqdm import tqdm
-
-    folder = scenario_dir(scenarios)
-
-    out.mkdir(parents=True, exist_ok=True)
-    steps = ["fuzzy", "fig7", "fig8", "fusion", "fig12", "table3", "report"]
-    bar = tqdm(total=len(steps), desc="paper", unit="case", disable=not progress or None)
-
-    def done(name: str) -> None:
-        bar.set_postfix_str(name)
-        bar.update(1)
-
-    plot_membership_functions(out / "fig3_membership.png")
-    plot_output_surfaces(out / "fig4_surfaces.png")
-    done("fuzzy")
-    compare(
-        [folder / "cut_in/paper_fig7.toml"],
-        list(CONTROLLERS),
-        out,
-        sensors="ideal",
-        progress=False,
-    )
-    done("fig7")
-    compare(
-        [folder / "approach/paper_fig8.toml"],
-        list(CONTROLLERS),
-        out,
-        sensors="ideal",
-        progress=False,
-    )
-    done("fig8")
-    crossing = load_scenario(folder / "fusion/person_crossing.toml")
-    fusion_run = run_scenario(crossing, SimulationSettings(controller="dynamic"))
-    (out / "person_crossing").mkdir(exist_ok=True)
-    fusion_run.trace.to_parquet(out / "person_crossing" / "trace.parquet", index=False)
-    (out / "person_crossing" / "metrics.json").write_text(
-        json.dumps(fusion_run.metrics, indent=2) + "\n"
-    )
-    plot_fusion(fusion_run.trace, out / "fig10_11_fusion.png", crossing.title)
-    done("fusion")
-    fig12_scenario = load_scenario(folder / "experiment/paper_fig12.toml")
-    fig12_traces, fig12 = {}, {}
-    for weights in ((10.0, 10.0, 10.0), (10.0, 10.0, 25.0)):
-        label = "[" + ",".join(f"{w:g}" for w in weights) + "]"
-        run = run_scenario(
-            fig12_scenario, SimulationSettings(controller="constant", constant_weights=weights)
-        )
-        fig12_traces[f"constant {label}"], fig12[label] = run.trace, run.metrics
-    plot_comparison(fig12_traces, out / "fig12_weights.png", fig12_scenario.title)
-    (out / "fig12_metrics.json").write_text(json.dumps(fig12, indent=2) + "\n")
-    done("fig12")
-    compare([folder / "stop_and_go/paper_table3.toml"], list(CONTROLLERS), out, progress=False)
-    done("table3")
-    (out / "summary.csv").unlink(missing_ok=True)  # per-scenario tables are the record
-    report = write_report(out, fig12, fusion_run.metrics, folder.parent)
-    done("report")
-    bar.close()
-    return report
+def _table(rows: Mapping[str, Mapping], ours: Mapping[str, Mapping]) -> list[str]:
+    """The paper's number beside ours, per metric row and controller."""
+    head = "| metric | " + " | ".join(f"paper {c} | ours {c}" for c in CONTROLLERS) + " |"
+    lines = [head, "|---" * (1 + 2 * len(CONTROLLERS)) + "|"]
+    for key, paper in rows.items():
+        cells = []
+        for c in CONTROLLERS:
+            cells += [shown(paper.get(c)), shown(ours.get(c, {}).get(key))]
+        lines.append(f"| `{key}` | " + " | ".join(cells) + " |")
+    return lines
 
 
-def write_report(out: Path, fig12: dict, fusion: dict, project: Path = SOURCE_ROOT) -> Path:
-    """REPORT.md: our numbers next to the paper's, and a verdict on each claim."""
-    fig7, fig8 = _metrics(out, "paper_fig7"), _metrics(out, "paper_fig8")
-    table3 = _metrics(out, "paper_table3")
-    verdicts = claims(fig7, fig8, table3, fig12, fusion)
-    lines = [
-        "# Reproduction report: Wu et al., MSSP 209 (2024)",
-        "",
-        f"Generated by `acc-sumo paper` at revision `{_git_revision(project)}` on "
-        f"{_dt.date.today().isoformat()}. Simulation cases (Fig. 7, 8) use the `simulation` "
-        "preset and ideal sensing, as the paper's Simulink/CarSim study did; the experiment "
-        "cases (Fig. 10-13, Table 3) use the `experiment` preset and the radar + camera fusion. "
-        "Every figure and table is drawn from the run traces alone (`*/trace.parquet`, written "
-        "by the command, not committed).",
-        "",
+def _claims_section(verdicts: list[Verdict]) -> list[str]:
+    rows = [
+        f"| {v.case} | {v.text} | {'yes' if v.holds else '**no**'} | {v.paper} | {v.evidence} |"
+        for v in verdicts
+    ]
+    return [
         "## The paper's claims",
         "",
-        "| case | claim | reproduced | our numbers |",
-        "|---|---|---|---|",
-        *(
-            f"| {c.case} | {c.text} | {'yes' if c.holds else '**no**'} | {c.evidence} |"
-            for c in verdicts
-        ),
+        "| case | claim | reproduced | the paper's numbers | our numbers |",
+        "|---|---|---|---|---|",
+        *rows,
         "",
-        f"{sum(c.holds for c in verdicts)} of {len(verdicts)} claims reproduced. "
+        f"{sum(v.holds for v in verdicts)} of {len(verdicts)} claims reproduced. "
         "Where one is not, see *Why not* below.",
+    ]
+
+
+def _comparison_section(case: ComparisonCase, runs: PaperRuns) -> list[str]:
+    return [
+        f"## {case.figure}: {case.subject} (`{case.stem}/comparison.png`)",
         "",
-        "## Fig. 7: cut-in (`paper_fig7/comparison.png`)",
+        f"Scenario `{case.scenario}`: {runs.titles.get(case.key, '-')}.",
         "",
-        _table(PAPER_FIG7, fig7),
+        *_table(case.paper, runs.numbers.get(case.key, {})),
+    ]
+
+
+def _fig12_section(runs: PaperRuns) -> list[str]:
+    fig12 = runs.numbers.get("fig12", {})
+    labels = [weights_label(w) for w in FIG12_WEIGHTS]
+    return [
+        f"## Fig. 12: constant weights {' vs '.join(labels)} (`fig12_weights.png`)",
         "",
-        "## Fig. 8: approach (`paper_fig8/comparison.png`)",
+        f"Scenario `{FIG12_SCENARIO}`: {runs.titles.get('fig12', '-')}.",
         "",
-        _table(PAPER_FIG8, fig8),
-        "",
-        "## Table 3 and Fig. 13: stopped target 14 m ahead (`paper_table3/comparison.png`)",
-        "",
-        _table({k: PAPER_TABLE3[k] for k in PAPER_TABLE3_KEYS}, table3),
-        "",
-        "## Fig. 12: constant weights [10,10,10] vs [10,10,25] (`fig12_weights.png`)",
-        "",
-        "| metric | [10,10,10] | [10,10,25] |",
-        "|---|---|---|",
+        "| metric | " + " | ".join(labels) + " |",
+        "|---" * (1 + len(labels)) + "|",
         *(
-            f"| `{k}` | {_fmt(fig12.get('[10,10,10]', {}).get(k))} | "
-            f"{_fmt(fig12.get('[10,10,25]', {}).get(k))} |"
-            for k in (
-                "max_accel_mps2",
-                "max_decel_mps2",
-                "min_gap_m",
-                "max_distance_error_m",
-                "rms_accel_mps2",
-            )
+            f"| `{k}` | " + " | ".join(shown(fig12.get(w, {}).get(k)) for w in labels) + " |"
+            for k in FIG12_ROWS
         ),
-        "",
+    ]
+
+
+def _fusion_section(runs: PaperRuns) -> list[str]:
+    fusion = runs.numbers.get("fusion", {})
+    return [
         "## Fig. 10-11: a person crossing (`fig10_11_fusion.png`)",
+        "",
+        f"Scenario `{FUSION_SCENARIO}`: {runs.titles.get('fusion', '-')}.",
         "",
         "| source | longitudinal RMSE m | lateral RMSE m | lost fraction |",
         "|---|---|---|---|",
         *(
-            f"| {s} | {_fmt(fusion.get(s + '_long_rmse_m'))} | "
-            f"{_fmt(fusion.get(s + '_lat_rmse_m'))} | {_fmt(fusion.get(s + '_lost_fraction'))} |"
-            for s in ("radar_raw", "camera_raw", "radar", "camera", "fused")
+            f"| {s} | {shown(fusion.get(s + '_long_rmse_m'))} | "
+            f"{shown(fusion.get(s + '_lat_rmse_m'))} | {shown(fusion.get(s + '_lost_fraction'))} |"
+            for s in FUSION_SOURCES
         ),
-        "",
-        "## Fig. 3-4: the fuzzy scheduler (`fig3_membership.png`, `fig4_surfaces.png`)",
-        "",
-        "Membership functions spread evenly over each universe (the paper gives their shapes "
-        "only in a figure); Table 1 exactly.",
-        "",
-        "## Why not",
-        "",
-        *WHY_NOT,
-        "",
+    ]
+
+
+def write_report(out: Path, runs: PaperRuns, project: Path = SOURCE_ROOT) -> Path:
+    """REPORT.md: our numbers next to the paper's, and a verdict on each claim."""
+    numbers = runs.numbers
+    verdicts = [judge(claim, numbers) for claim in CLAIMS]
+    sections = [
+        [
+            "# Reproduction report: Wu et al., MSSP 209 (2024)",
+            "",
+            f"Generated by `acc-sumo paper` at revision `{_git_revision(project)}` on "
+            f"{_dt.date.today().isoformat()}. Simulation cases (Fig. 7, 8) use the `simulation` "
+            "preset and ideal sensing, as the paper's Simulink/CarSim study did; the experiment "
+            "cases (Fig. 10-13, Table 3) use the `experiment` preset and the radar + camera "
+            "fusion. Every figure and table is drawn from the run traces alone "
+            "(`*/trace.parquet`, written by the command, not committed).",
+        ],
+        _claims_section(verdicts),
+        *(_comparison_section(case, runs) for case in COMPARISONS),
+        _fig12_section(runs),
+        _fusion_section(runs),
+        [
+            "## Fig. 3-4: the fuzzy scheduler (`fig3_membership.png`, `fig4_surfaces.png`)",
+            "",
+            "Membership functions spread evenly over each universe (the paper gives their "
+            "shapes only in a figure); Table 1 exactly.",
+        ],
+        ["## Why not", "", *why_not(runs)],
     ]
     report = out / "REPORT.md"
-    report.write_text("\n".join(lines))
+    report.write_text("\n\n".join("\n".join(section) for section in sections) + "\n")
     return report
 
 
-WHY_NOT = [
-    "- **Magnitudes of the MPC runs.** The paper's soft constraints (gamma = 20, relaxation "
-    "coefficients r = -/+1, which the paper leaves open) are cheap: the 0.06 m/s^2 move limit "
-    "and the +-5 m/s^2 acceleration limit are routinely exceeded in the optimal plans (see each "
-    "comparison table's `soft_*` rows). So the constant and dynamic MPCs accelerate and brake "
-    "much harder than the paper prints (e.g. Fig. 8: 0.54 m/s^2 in the paper). An independent "
-    "study (SPEC section 12) reached the paper's magnitudes only with soft limits about ten "
-    "times costlier; we keep the paper's printed weights and report the difference.",
-    "- **Plant and lower level.** Our EV plant with a PID in actuator units follows a_des "
-    "like K_L/(T_L s + 1) with T_L about 0.53 s but overshoots drive steps by about 24 %, and "
-    "its brake allows up to 1 g, so peak decelerations can exceed the paper's CarSim model's.",
-    "- **Table 3 jerk and distance.** The dynamic MPC is smoother than the constant-weight "
-    "MPC (lower maximum and mean jerk), but our LQR, through the same lower level, is the "
-    "smoothest of the three: the paper's LQR jerk peak of 19.7 m/s^3 points at a harsher "
-    "lower level or sensor path on its vehicle than ours. All three stop within a few "
-    "decimetres of the standstill distance l = 4 m, so the paper's larger dynamic-MPC margin "
-    "does not appear (SPEC section 12 found the same on an ideal plant).",
-    "- **Driving time.** Ours is longer than the paper's (9.7-14 s against 7.6-9.6 s): the "
-    "target becomes valid only after the radar's 5-cycle check and the LQR's last metre is a "
-    "slow creep; the ranking (LQR slowest) is the paper's.",
-]
+# --------------------------------------------------------------------------------------------
+# Why not: each explanation states its numbers from the runs, and is left out when the numbers
+# no longer show what it explains.
+
+
+def _ours_and_paper(runs: PaperRuns, case: ComparisonCase, metric: str) -> dict[str, tuple]:
+    """``controller -> (ours, paper)`` where both are numbers."""
+    ours = runs.numbers.get(case.key, {})
+    pairs = {}
+    for c in CONTROLLERS:
+        mine, printed = ours.get(c, {}).get(metric), case.paper.get(metric, {}).get(c)
+        if isinstance(mine, int | float) and isinstance(printed, int | float):
+            pairs[c] = (mine, printed)
+    return pairs
+
+
+def _beyond(runs: PaperRuns, case: ComparisonCase, metric: str, sign: float) -> str | None:
+    """``constant 5.87 against 4.46, dynamic ...`` when both MPCs go beyond the paper's value
+    (further up for ``sign = +1``, further down for ``-1``), else ``None``."""
+    pairs = _ours_and_paper(runs, case, metric)
+    if not all(c in pairs and sign * (pairs[c][0] - pairs[c][1]) > 0 for c in MPC_CONTROLLERS):
+        return None
+    return ", ".join(
+        f"{c} {shown(pairs[c][0])} against {shown(pairs[c][1])}" for c in MPC_CONTROLLERS
+    )
+
+
+def _mpc_values(runs: PaperRuns, metric: str) -> list[float]:
+    """``metric`` of every MPC run of the comparison cases that reports it."""
+    values = (
+        runs.numbers.get(case.key, {}).get(c, {}).get(metric)
+        for case in COMPARISONS
+        for c in MPC_CONTROLLERS
+    )
+    return [value for value in values if value is not None]
+
+
+def _why_mpc_magnitudes(runs: PaperRuns) -> str | None:
+    harder = [
+        (verb, text)
+        for verb, metric, sign in (
+            ("accelerate", "max_accel_mps2", 1),
+            ("brake", "max_decel_mps2", -1),
+        )
+        if (text := _beyond(runs, FIG8, metric, sign)) is not None
+    ]
+    du_active = _mpc_values(runs, "soft_du_active_fraction")
+    u_active = _mpc_values(runs, "soft_u_active_fraction")
+    if not harder or not du_active or not u_active:
+        return None
+    mpc = PRESETS["experiment"].mpc
+    (r_min, r_max), du, u = mpc.relaxation, mpc.du_bounds_mps2[1], mpc.u_bounds_mps2[1]
+    peaks = "; ".join(
+        f"max {'acceleration' if verb == 'accelerate' else 'deceleration'} {text} m/s^2"
+        for verb, text in harder
+    )
+    return (
+        "- **Magnitudes of the MPC runs.** The paper's soft constraints (gamma = "
+        f"{mpc.slack_weight:g}, relaxation coefficients r = {r_min:g}/{r_max:+g}, which the "
+        f"paper leaves open) are cheap: in the optimal plans the {du:g} m/s^2 move limit is "
+        f"relaxed in {_span([100 * x for x in du_active])} % of the MPC steps and the +-{u:g} "
+        f"m/s^2 acceleration limit in up to {shown(100 * max(u_active))} % (each comparison "
+        f"table's `soft_*` rows). So the constant and dynamic MPCs "
+        f"{' and '.join(verb for verb, _ in harder)} harder than the paper prints "
+        f"({FIG8.figure}, ours against the paper's: {peaks}). An independent study (SPEC "
+        "section 12) reached the paper's magnitudes only with much costlier soft limits; we "
+        "keep the paper's printed weights and report the difference."
+    )
+
+
+def _span(values: list[float]) -> str:
+    """``9.7-14.1``: the range of ``values``, each shown as in the tables."""
+    low, high = shown(float(min(values))), shown(float(max(values)))
+    return low if low == high else f"{low}-{high}"
+
+
+def _why_plant(runs: PaperRuns) -> str | None:
+    ours, paper = [], []
+    for case in COMPARISONS:
+        for c, (mine, printed) in _ours_and_paper(runs, case, "max_decel_mps2").items():
+            ours.append((mine, case.figure, c))
+            paper.append((printed, case.figure, c))
+    if not ours or min(ours)[0] >= min(paper)[0]:
+        return None
+    model = PRESETS["experiment"].model
+    (mine, mine_case, mine_c), (printed, printed_case, printed_c) = min(ours), min(paper)
+    return (
+        "- **Plant and lower level.** Our EV plant with a PID in actuator units follows a_des "
+        f"like K_L/(T_L s + 1) (the MPC's model: K_L = {model.lower_gain:g}, T_L = "
+        f"{model.lower_time_constant_s:g} s) but overshoots drive steps, and its brake "
+        "allows more than the paper's CarSim model needed, so peak decelerations can exceed "
+        f"the paper's: our hardest braking is {shown(mine)} m/s^2 ({mine_case}, {NAMES[mine_c]}) "
+        f"against the paper's hardest, {shown(printed)} m/s^2 ({printed_case}, "
+        f"{NAMES[printed_c]})."
+    )
+
+
+def _why_table3_jerk(runs: PaperRuns) -> str | None:
+    table3 = runs.numbers.get("table3", {})
+    jerks = {
+        key: {c: table3.get(c, {}).get(key) for c in CONTROLLERS}
+        for key in ("max_abs_jerk_mps3", "average_abs_jerk_mps3")
+    }
+    if any(v is None for values in jerks.values() for v in values.values()):
+        return None
+    peak, mean = jerks["max_abs_jerk_mps3"], jerks["average_abs_jerk_mps3"]
+    paper_lqr = PAPER_TABLE3["max_abs_jerk_mps3"]["lqr"]
+    lqr_smoothest = all(
+        values["lqr"] < min(values["constant"], values["dynamic"]) for values in jerks.values()
+    )
+    dynamic_smoother = all(values["dynamic"] < values["constant"] for values in jerks.values())
+    if not (lqr_smoothest and dynamic_smoother and peak["lqr"] < paper_lqr):
+        return None
+    return (
+        "- **Table 3 jerk.** The dynamic MPC is smoother than the constant-weight MPC (max "
+        f"jerk {shown(peak['dynamic'])} against {shown(peak['constant'])}, mean "
+        f"{shown(mean['dynamic'])} against {shown(mean['constant'])} m/s^3), but our LQR, "
+        "through the same lower level, is the smoothest of the three (max "
+        f"{shown(peak['lqr'])}, mean {shown(mean['lqr'])} m/s^3): the paper's LQR jerk peak of "
+        f"{shown(paper_lqr)} m/s^3 points at a harsher lower level or sensor path on its "
+        "vehicle than ours."
+    )
+
+
+def _why_table3_distance(runs: PaperRuns) -> str | None:
+    table3 = runs.numbers.get("table3", {})
+    gaps = {c: table3.get(c, {}).get("min_gap_m") for c in CONTROLLERS}
+    if None in gaps.values() or judge(TABLE3_MIN_GAP, runs.numbers).holds:
+        return None
+    standstill_m = PRESETS["experiment"].model.spacing.min_spacing_m
+    paper = PAPER_TABLE3["min_gap_m"]
+    others = " and ".join(shown(paper[c]) for c in CONTROLLERS if c != "dynamic")
+    return (
+        "- **Table 3 distance.** All three stop within "
+        f"{shown(max(abs(gap - standstill_m) for gap in gaps.values()))} m of the standstill "
+        f"distance l = {standstill_m:g} m (min gap {_span(list(gaps.values()))} m), so the "
+        f"paper's larger dynamic-MPC margin ({shown(paper['dynamic'])} m against {others} m) "
+        "does not appear (SPEC section 12 found the same on an ideal plant)."
+    )
+
+
+def _why_driving_time(runs: PaperRuns) -> str | None:
+    pairs = _ours_and_paper(runs, TABLE3, "driving_time_s")
+    if len(pairs) < len(CONTROLLERS) or not all(mine > printed for mine, printed in pairs.values()):
+        return None
+    slowest = max(pairs, key=lambda c: pairs[c][0])
+    paper_slowest = max(pairs, key=lambda c: pairs[c][1])
+    ranking = (
+        f"the ranking ({NAMES[slowest]} slowest) is the paper's"
+        if slowest == paper_slowest
+        else f"the paper's slowest is the {NAMES[paper_slowest]}, ours the {NAMES[slowest]}"
+    )
+    return (
+        "- **Driving time.** Ours is longer than the paper's "
+        f"({_span([m for m, _ in pairs.values()])} s against "
+        f"{_span([p for _, p in pairs.values()])} s): the target becomes valid only after the "
+        f"radar's {PreprocessParams.valid_cycles}-cycle check and the {NAMES[slowest]}'s final "
+        f"approach is a slow creep; "
+        f"{ranking}."
+    )
+
+
+WHY_NOT: tuple[Callable[[PaperRuns], str | None], ...] = (
+    _why_mpc_magnitudes,
+    _why_plant,
+    _why_table3_jerk,
+    _why_table3_distance,
+    _why_driving_time,
+)
+"""The report's explanations, in order; each returns its bullet, or ``None`` when the numbers
+do not show what it explains."""
+
+
+def why_not(runs: PaperRuns) -> list[str]:
+    """The bullets of :data:`WHY_NOT` that apply to ``runs``."""
+    return [text for explain in WHY_NOT if (text := explain(runs)) is not None]

@@ -86,7 +86,7 @@ from acc_sumo.studies.sweep import RunSpec
 
 if __name__ == "__main__":
     specs = [RunSpec(**fields) for fields in json.load(open(sys.argv[1]))]
-    run_batch(specs, sys.argv[2], workers=2, progress=False)
+    run_batch(specs, sys.argv[2], workers=2)
 """
 """A batch in its own process, to be killed from outside (spawn needs the main guard)."""
 
@@ -146,7 +146,7 @@ def local_batch(sumo_cache, sweep_file: Path, tmp_path_factory: pytest.TempPathF
     """The sweep through ``batch_main`` on 2 local worker processes: (exit code, out, seconds)."""
     out = tmp_path_factory.mktemp("local") / "batch"
     start = time.perf_counter()
-    code = batch_main(sweep_file, out, workers=2, progress=False)
+    code = batch_main(sweep_file, out, workers=2)
     return code, out, time.perf_counter() - start
 
 
@@ -190,7 +190,7 @@ def test_dask_cluster_gives_identical_metrics(local_batch, sweep_file: Path, tmp
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
-        report = run_batch(sweep.runs, tmp_path / "dask", scheduler=client, progress=False)
+        report = run_batch(sweep.runs, tmp_path / "dask", scheduler=client)
     assert report.all_ok and report.ran == N_SWEEP_RUNS
     remote = collect_results(tmp_path / "dask")
     columns = metric_columns(local)
@@ -208,7 +208,7 @@ def test_failed_and_timed_out_runs_are_recorded(sumo_cache, tmp_path) -> None:
     unknown = make_spec("no_such_controller", 14.0)
     timeout = make_spec("dynamic", 14.0, duration_s=30.0, timeout_s=1e-6)
     specs = [*good, invalid, unknown, timeout]
-    report = run_batch(specs, tmp_path, workers=2, progress=False)
+    report = run_batch(specs, tmp_path, workers=2)
     assert report.ran == 6 and not report.all_ok
     assert report.counts == {"ok": 3, "failed": 2, "timeout": 1}
     results = collect_results(tmp_path).set_index("key")
@@ -226,12 +226,12 @@ def test_failed_and_timed_out_runs_are_recorded(sumo_cache, tmp_path) -> None:
 
     # The folder is in use: a new batch there needs --resume.
     with pytest.raises(BatchError, match="--resume"):
-        run_batch(specs, tmp_path, workers=2, progress=False)
+        run_batch(specs, tmp_path, workers=2)
     # Resume alone re-runs nothing; with retry_failed only the three bad runs run again.
     before = {s.key: (tmp_path / RUNS_DIR / f"{s.key}.json").read_bytes() for s in good}
-    again = run_batch(specs, tmp_path, workers=2, resume=True, progress=False)
+    again = run_batch(specs, tmp_path, workers=2, resume=True)
     assert again.ran == 0 and again.skipped == 6
-    retried = run_batch(specs, tmp_path, workers=2, resume=True, retry_failed=True, progress=False)
+    retried = run_batch(specs, tmp_path, workers=2, resume=True, retry_failed=True)
     assert retried.ran == 3 and retried.skipped == 3
     for key, content in before.items():
         assert (tmp_path / RUNS_DIR / f"{key}.json").read_bytes() == content
@@ -286,7 +286,7 @@ def test_killed_batch_resumes_with_every_run_once(sumo_cache, tmp_path) -> None:
     # A write cut short by a kill leaves a temporary file: it must be ignored.
     (runs / f".{specs[-1].key}.json.abc123.tmp").write_text('{"key": "' + specs[-1].key)
 
-    report = run_batch(specs, out, workers=2, resume=True, progress=False)
+    report = run_batch(specs, out, workers=2, resume=True)
     assert report.skipped == len(survivors)
     assert report.ran == len(specs) - len(survivors)
     assert report.all_ok

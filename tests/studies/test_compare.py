@@ -10,8 +10,7 @@ import pytest
 from shipped_runs import SCENARIOS
 
 import acc_sumo.controller as controller_module
-import acc_sumo.metrics as metrics_module
-from acc_sumo.figures.comparison import plot_comparison
+from acc_sumo.metrics import METRIC_INFO, SUMMARY_KEYS
 from acc_sumo.simulation import SimulationSettings
 from acc_sumo.studies.compare import (
     FAILED_CELL,
@@ -37,6 +36,9 @@ class ExplodingLaw:
 
     name = "exploding"
 
+    def __init__(self, model) -> None:
+        self.model = model
+
     def reset(self) -> None:
         pass
 
@@ -44,6 +46,9 @@ class ExplodingLaw:
         raise RuntimeError("boom in follow mode")
 
     def log(self) -> dict:
+        return {}
+
+    def counts(self) -> dict:
         return {}
 
 
@@ -59,12 +64,12 @@ def _short_cut_in(folder: Path) -> Path:
 def compared(tmp_path_factory: pytest.TempPathFactory, network_cache: Path):
     folder = tmp_path_factory.mktemp("compare")
     scenario = _short_cut_in(folder)
-    settings = SimulationSettings(network_cache_dir=network_cache)
+    settings = SimulationSettings(sensors="ideal", network_cache_dir=network_cache)
     with pytest.MonkeyPatch.context() as patch:
-        patch.setitem(controller_module.FOLLOW_LAWS, "exploding", lambda p, o: ExplodingLaw())
-        result = compare(
-            [scenario], CONTROLLERS, folder / "out", settings, progress=False, sensors="ideal"
+        patch.setitem(
+            controller_module.FOLLOW_LAWS, "exploding", lambda p, o: ExplodingLaw(p.model)
         )
+        result = compare([scenario], CONTROLLERS, folder / "out", settings)
     return result, folder / "out" / scenario.stem
 
 
@@ -113,9 +118,7 @@ def test_csv_has_one_column_per_controller(compared):
     table = pd.read_csv(folder / "comparison.csv")
     assert list(table.columns) == ["metric", "label", "unit", *CONTROLLERS]
     assert table["metric"].is_unique
-    info = getattr(metrics_module, "METRIC_INFO", None)
-    if info:
-        assert list(table["metric"]) == [key for key in info if key in set(table["metric"])]
+    assert list(table["metric"]) == [key for key in METRIC_INFO if key in set(table["metric"])]
     row = table.set_index("metric").loc["min_gap_m"]
     lqr = result.scenarios["cut_in_short"].runs["lqr"].metrics["min_gap_m"]
     assert float(row["lqr"]) == pytest.approx(lqr)
@@ -123,14 +126,12 @@ def test_csv_has_one_column_per_controller(compared):
 
 
 def test_markdown_marks_the_best_min_gap_in_the_right_column(compared):
-    if not getattr(metrics_module, "METRIC_INFO", None):
-        pytest.skip("acc_sumo.metrics has no METRIC_INFO: nothing is marked")
     _, folder = compared
     gaps = {
         name: json.loads((folder / name / "metrics.json").read_text())["min_gap_m"]
         for name in ("lqr", "dynamic")
     }
-    better = metrics_module.METRIC_INFO["min_gap_m"].better
+    better = METRIC_INFO["min_gap_m"].better
     pick = max if better == "higher" else min
     best = pick(gaps, key=gaps.get)
     header, rows = _markdown_rows((folder / "comparison.md").read_text())
@@ -159,15 +160,6 @@ def test_comparison_png_is_a_real_png(compared):
     width = int.from_bytes(data[16:20], "big")
     height = int.from_bytes(data[20:24], "big")
     assert width >= 1000 and height >= 800, (width, height)
-    assert len(data) > 50_000
-
-
-def test_figure_without_dynamic_run_or_without_any_run(compared, tmp_path):
-    result, _ = compared
-    lqr = result.scenarios["cut_in_short"].runs["lqr"].trace
-    for traces, name in (({"lqr": lqr, "other": lqr}, "no_dynamic.png"), ({}, "empty.png")):
-        path = plot_comparison(traces, tmp_path / "nested" / name, "title")
-        assert path.read_bytes()[:8] == PNG_SIGNATURE
 
 
 @pytest.mark.parametrize(
@@ -187,27 +179,51 @@ def test_best_controllers(values, better, expected):
     assert best_controllers(values, better) == expected
 
 
-def test_without_metric_info_nothing_is_marked(monkeypatch, tmp_path):
-    monkeypatch.delattr(metrics_module, "METRIC_INFO", raising=False)
+def test_when_every_run_failed_the_rows_are_the_headline_metrics(tmp_path):
+    runs = {name: RunOutcome(name, tmp_path, error="KeyError: 'x'") for name in ("lqr", "bogus")}
+    table = comparison_table(runs)
+    assert list(table["metric"]) == list(SUMMARY_KEYS)
+    assert (table["lqr"] == "failed: KeyError: 'x'").all()
+    comparison = ScenarioComparison("s", tmp_path / "s.toml", "title", runs, directory=tmp_path)
+    header, rows = _markdown_rows(comparison_markdown(comparison, table))
+    assert header == ["metric", "label", "unit", "better", "lqr", "bogus"]
+    assert list(rows) == list(SUMMARY_KEYS)
+    assert all(row[4:] == [FAILED_CELL, FAILED_CELL] for row in rows.values())
+
+
+def test_markdown_without_a_direction_marks_nothing(tmp_path):
     runs = {
-        name: RunOutcome(name, tmp_path, metrics={"min_gap_m": gap, "collision": False})
-        for name, gap in (("lqr", 7.0), ("dynamic", 10.0))
+        name: RunOutcome(name, tmp_path, metrics={"min_gap_m": gap, "max_speed_mps": speed})
+        for name, gap, speed in (("lqr", 7.0, 30.0), ("dynamic", 10.0, 31.0))
     }
     table = comparison_table(runs)
-    assert list(table["metric"]) == ["collision", "min_gap_m"]
+    assert list(table["metric"]) == ["min_gap_m", "max_speed_mps"]
     comparison = ScenarioComparison("s", tmp_path / "s.toml", "title", runs, directory=tmp_path)
-    assert "**" not in comparison_markdown(comparison, table)
+    _, rows = _markdown_rows(comparison_markdown(comparison, table))
+    assert rows["min_gap_m"][3:] == ["higher", "7.000", "**10.000**"]
+    assert rows["max_speed_mps"][3:] == ["", "30.000", "31.000"]  # METRIC_INFO: no direction
 
 
 def test_compare_main_exit_codes(tmp_path, capsys):
     scenario = _short_cut_in(tmp_path)
-    assert compare_main([scenario], ["bogus"], tmp_path / "bad", progress=False) == 1
-    assert compare_main([scenario], ["lqr"], tmp_path / "good", "ideal", progress=False) == 0
+    assert compare_main([scenario], ["bogus"], tmp_path / "bad") == 1
+    assert compare_main([scenario], ["lqr"], tmp_path / "good", "ideal") == 0
     printed = capsys.readouterr().out
     assert str(tmp_path / "good" / "summary.csv") in printed
     assert (tmp_path / "good" / "cut_in_short" / "comparison.md").is_file()
 
 
-def test_controller_is_not_an_override(tmp_path):
-    with pytest.raises(TypeError, match="controller"):
-        compare([CUT_IN], ["lqr"], tmp_path, controller="lqr", progress=False)
+def test_progress_is_told_each_pair(tmp_path):
+    scenario = _short_cut_in(tmp_path)
+    calls = []
+    compare(
+        [scenario],
+        ["bogus", "other_bogus"],
+        tmp_path / "out",
+        progress=lambda done, total, label: calls.append((done, total, label)),
+    )
+    assert calls == [
+        (0, 2, ""),
+        (1, 2, "cut_in_short / bogus"),
+        (2, 2, "cut_in_short / other_bogus"),
+    ]

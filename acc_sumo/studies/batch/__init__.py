@@ -1,0 +1,190 @@
+"""Batches of runs on worker processes, local or on a Dask cluster (``acc-sumo batch``).
+
+A sweep (:mod:`acc_sumo.studies.sweep`) expands into
+:class:`~acc_sumo.studies.sweep.RunSpec` records; each is one ordinary run
+(:func:`acc_sumo.simulation.run_scenario`) done by :func:`run_one` in a worker process.
+
+- :mod:`~acc_sumo.studies.batch.worker`: one run and its flat row (:func:`run_one`);
+- :mod:`~acc_sumo.studies.batch.storage`: atomic writes, row files, the results table, resume;
+- :mod:`~acc_sumo.studies.batch.executors`: the local process pool and Dask (:func:`run_batch`);
+- :mod:`~acc_sumo.studies.batch.summary`: summary statistics, Markdown and figures;
+- this module: the command-line entry points :func:`batch_main` and :func:`summarize_main`.
+
+Output layout under ``out``::
+
+    runs/<key>.json          one flat row per finished run, written atomically as it finishes
+    traces/<key>.parquet     the run's trace table (``--traces`` only), written atomically
+    results.parquet          every row of runs/, one per key (rebuilt at the end, or on demand)
+    summary.csv, summary.md  per-controller counts and metric distributions (:func:`summarize`)
+    figures/distributions.png                   box plots per controller
+    figures/min_gap_m_vs_<parameter>.png        min gap against each varied numeric parameter
+
+A batch killed at any moment loses at most the runs in flight: each row file appears whole or
+not at all (temporary file in the same folder, then ``os.replace``). ``resume=True`` skips the
+specs whose row file exists, whatever its status; with ``retry_failed=True`` it re-runs the
+failed and timed-out ones.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import sys
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from acc_sumo.studies.batch.executors import BatchReport, run_batch, run_dask, run_local
+from acc_sumo.studies.batch.storage import (
+    IDENTITY_COLUMNS,
+    PARAM_PREFIX,
+    RESULTS_FILE,
+    RETRIED_STATUSES,
+    RUNS_DIR,
+    TRACES_DIR,
+    BatchError,
+    collect_results,
+    plan_runs,
+    read_rows,
+    rows_table,
+    write_parquet_atomic,
+    write_row,
+    write_text_atomic,
+)
+from acc_sumo.studies.batch.summary import (
+    FIGURES_DIR,
+    INDEX_PARAMS,
+    SUMMARY_STATS,
+    summarize,
+    summary_markdown,
+    varied_parameters,
+    write_summary,
+)
+from acc_sumo.studies.batch.worker import STATUSES, TIMING_COLUMNS, run_one
+from acc_sumo.studies.progress import Progress, as_progress
+
+__all__ = [
+    "FIGURES_DIR",
+    "IDENTITY_COLUMNS",
+    "INDEX_PARAMS",
+    "PARAM_PREFIX",
+    "RESULTS_FILE",
+    "RETRIED_STATUSES",
+    "RUNS_DIR",
+    "STATUSES",
+    "SUMMARY_STATS",
+    "TIMING_COLUMNS",
+    "TRACES_DIR",
+    "BatchError",
+    "BatchReport",
+    "batch_main",
+    "collect_results",
+    "plan_runs",
+    "read_rows",
+    "rows_table",
+    "run_batch",
+    "run_dask",
+    "run_local",
+    "run_one",
+    "summarize",
+    "summarize_main",
+    "summary_markdown",
+    "varied_parameters",
+    "write_parquet_atomic",
+    "write_row",
+    "write_summary",
+    "write_text_atomic",
+]
+
+
+def batch_main(
+    sweep_path: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    workers: int | None = None,
+    scheduler: Any = None,
+    resume: bool = False,
+    retry_failed: bool = False,
+    traces: bool = False,
+    progress: Progress | None = None,
+) -> int:
+    """``acc-sumo batch``: run a sweep file's runs, then write results, summary and figures.
+
+    Returns 0 when every run of the sweep is ok, else 1 (failures are reported, not raised).
+    Raises :class:`BatchError` for an unusable request and lets the sweep loader's
+    ``ScenarioError`` through (both exit code 2). ``progress``: see :func:`run_batch`.
+    """
+    from acc_sumo.studies.sweep import load_sweep
+
+    sweep = load_sweep(sweep_path)
+    out = Path(out)
+    if retry_failed and not resume:
+        raise BatchError("--retry-failed continues an earlier batch: pass --resume as well")
+    progress = as_progress(progress, "batch")
+    report = run_batch(sweep.runs, out, workers, scheduler, resume, retry_failed, traces, progress)
+    _copy_sweep_file(Path(sweep_path), out)
+    results = pd.read_parquet(out / RESULTS_FILE)
+    sweep_keys = {spec.key for spec in sweep.runs}
+    extra = int((~results["key"].isin(sweep_keys)).sum()) if len(results) else 0
+    if extra:
+        print(
+            f"warning: {out / RUNS_DIR} holds {extra} rows of runs not in this sweep; "
+            "they are kept in results and summary",
+            file=sys.stderr,
+        )
+    _print_report(report)
+    paths = write_summary(out, results)
+    _print_outcome(out, results[results["key"].isin(sweep_keys)], paths)
+    return 0 if report.all_ok else 1
+
+
+def summarize_main(out: str | os.PathLike[str]) -> int:
+    """``acc-sumo summarize``: rebuild results from ``out/runs``, write summary and figures.
+
+    Works on a finished, interrupted or running batch. Returns 0 when every stored row is ok,
+    else 1; raises :class:`BatchError` when ``out`` holds no rows.
+    """
+    out = Path(out)
+    if not (out / RUNS_DIR).is_dir():
+        raise BatchError(f"{out} holds no batch rows ({out / RUNS_DIR} does not exist)")
+    results = collect_results(out)
+    if results.empty:
+        raise BatchError(f"{out / RUNS_DIR} holds no finished runs yet")
+    paths = write_summary(out, results)
+    _print_outcome(out, results, paths)
+    return 0 if bool((results["status"] == "ok").all()) else 1
+
+
+def _copy_sweep_file(source: Path, out: Path) -> None:
+    """Keep a copy of the sweep file as ``out/sweep.toml`` (unless it is that file)."""
+    copy = out / "sweep.toml"
+    if source.is_file() and not (copy.exists() and copy.samefile(source)):
+        shutil.copyfile(source, copy)
+
+
+def _print_report(report: BatchReport) -> None:
+    """Runs kept from an earlier batch, and this call's runs and rate."""
+    if report.skipped:
+        print(f"{report.skipped} runs kept from an earlier batch")
+    if report.ran:
+        rate = report.ran / report.elapsed_s * 60.0 if report.elapsed_s > 0 else math.nan
+        print(f"{report.ran} runs in {report.elapsed_s:.1f} s ({rate:.0f} runs/min)")
+
+
+def _print_outcome(out: Path, results: pd.DataFrame, paths: dict[str, Path]) -> None:
+    """Counts per status, the first failures, and where the outputs are."""
+    counts = Counter(results["status"]) if len(results) else Counter()
+    print(
+        f"{len(results)} runs: {counts['ok']} ok, {counts['failed']} failed, "
+        f"{counts['timeout']} timeout"
+    )
+    bad = results[results["status"] != "ok"] if len(results) else results
+    for row in bad.head(10).itertuples(index=False):
+        print(f"  {row.status}: {row.key} ({row.controller}): {row.error}")
+    if len(bad) > 10:
+        print(f"  ... and {len(bad) - 10} more (see {out / RESULTS_FILE})")
+    print(f"results: {out / RESULTS_FILE}")
+    for name, path in paths.items():
+        print(f"{name}: {path}")

@@ -1,0 +1,171 @@
+"""One run of a batch, in a worker process: :func:`run_one` and the flat row it returns.
+
+libsumo holds one simulation per process, so a lock serialises the runs of a worker that has
+more than one thread (extra threads only idle).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import resource
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from acc_sumo.scenario import parse_scenario
+from acc_sumo.simulation import RunTimeout, SimulationSettings, run_scenario
+from acc_sumo.studies.batch.storage import IDENTITY_COLUMNS, PARAM_PREFIX, write_parquet_atomic
+
+if TYPE_CHECKING:
+    from acc_sumo.studies.sweep import RunSpec
+
+STATUSES: tuple[str, ...] = ("ok", "failed", "timeout")
+"""Status of a finished run: it ran to its end, it raised, or it hit its wall-clock limit."""
+TIMING_COLUMNS: tuple[str, ...] = (
+    "wall_time_s",
+    "sim_wall_time_s",
+    "startup_s",
+    "peak_rss_mb",
+    "worker_pid",
+    "solve_time_median_us",
+    "solve_time_p99_us",
+)
+"""Columns that measure the machine, not the run: they differ between repeats of one spec."""
+
+_SUMO_LOCK = threading.Lock()
+"""libsumo holds one simulation per process: runs in one process take turns."""
+
+
+def run_one(spec: RunSpec, traces_dir: str | None = None) -> dict:
+    """Do one run of a sweep and return its flat, JSON-friendly row; never raises.
+
+    Columns: ``key``, ``controller``, ``sensors``, ``scenario_path``, ``status`` (one of
+    :data:`STATUSES`), ``error`` (``"Type: message"``, empty when ok), the timings below,
+    ``param.<name>`` for each varied parameter, and every metric of the run (nested values
+    flattened to dotted keys, NaN and infinity as ``None``).
+
+    Timings, all wall-clock seconds measured in the worker:
+
+    - ``wall_time_s``: the whole call: scenario parsing, the run, writing its trace;
+    - ``sim_wall_time_s``: :func:`run_scenario`'s own ``wall_time_s`` metric (controller set-up,
+      SUMO start, the time loop, metrics);
+    - ``startup_s``: from entering this function to the end of the first control step (scenario
+      parsing, road network lookup or build, SUMO start, controller set-up and that one step);
+      ``None`` if the run stopped before it.
+
+    ``peak_rss_mb`` is the worker process's peak resident memory so far (``ru_maxrss``, MiB):
+    a worker that did several runs reports the largest of them. ``worker_pid`` names the worker.
+    With ``traces_dir`` the trace is also written to ``<traces_dir>/<key>.parquet`` (atomically;
+    the folder must be visible to the worker, e.g. a shared file system on a cluster).
+    """
+    entered = time.perf_counter()
+    first_step: list[float] = []
+
+    def on_step(_t_s: float) -> None:
+        if not first_step:
+            first_step.append(time.perf_counter())
+
+    with _SUMO_LOCK:
+        metrics, status, error = _simulate(spec, traces_dir, on_step)
+    row = {**identity(spec), "status": status, "error": error}
+    row.update(
+        {
+            "wall_time_s": time.perf_counter() - entered,
+            "sim_wall_time_s": metrics.pop("wall_time_s", None),
+            "startup_s": first_step[0] - entered if first_step else None,
+            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            "worker_pid": os.getpid(),
+        }
+    )
+    try:
+        row.update(_flatten(dict(spec.params), PARAM_PREFIX))
+        for name, value in _flatten(metrics).items():
+            row.setdefault(name, value)
+        return _json_friendly(row)
+    except Exception as error:  # a row that cannot be stored is a failed run, not a crash
+        text = f"row not storable: {error_text(error)}"
+        return {**identity(spec), "status": "failed", "error": text}
+
+
+def _simulate(
+    spec: RunSpec, traces_dir: str | None, on_step: Callable[[float], None]
+) -> tuple[dict, str, str]:
+    """The run of ``spec``: ``(metrics, status, error)``; writes its trace into ``traces_dir``.
+
+    A run whose trace cannot be written keeps its metrics but is ``failed``.
+    """
+    metrics: dict = {}
+    try:
+        scenario = parse_scenario(spec.scenario_data, Path(spec.scenario_path))
+        settings = SimulationSettings(
+            controller=spec.controller, sensors=spec.sensors, timeout_s=spec.timeout_s
+        )
+        result = run_scenario(scenario, settings, on_step)
+        metrics = dict(result.metrics)
+        if traces_dir is not None:
+            write_parquet_atomic(result.trace, Path(traces_dir) / f"{spec.key}.parquet")
+    except RunTimeout as error:
+        return metrics, "timeout", error_text(error)
+    except Exception as error:
+        return metrics, "failed", error_text(error)
+    return metrics, "ok", ""
+
+
+def identity(spec: RunSpec) -> dict[str, Any]:
+    """The :data:`~acc_sumo.studies.batch.storage.IDENTITY_COLUMNS` of a spec's row."""
+    values = (spec.key, spec.controller, spec.sensors, str(spec.scenario_path))
+    return dict(zip(IDENTITY_COLUMNS, values, strict=True))
+
+
+def failed_row(spec: RunSpec, error: BaseException) -> dict:
+    """The row of a run whose worker did not return (it died, or the pool broke)."""
+    row = {**identity(spec), "status": "failed", "error": f"worker lost: {error_text(error)}"}
+    row.update(_flatten(dict(spec.params), PARAM_PREFIX))
+    return _json_friendly(row)
+
+
+def error_text(error: BaseException) -> str:
+    """``"Type: message"`` of an exception, on one line."""
+    message = " ".join(str(error).split())
+    return f"{type(error).__name__}: {message}" if message else type(error).__name__
+
+
+def _flatten(values: dict, prefix: str = "") -> dict[str, Any]:
+    """Nested dicts to dotted keys; lists and tuples stay whole (JSON text in the table)."""
+    flat: dict[str, Any] = {}
+    for name, value in values.items():
+        if isinstance(value, dict):
+            flat.update(_flatten(value, f"{prefix}{name}."))
+        else:
+            flat[f"{prefix}{name}"] = value
+    return flat
+
+
+def _json_friendly(value: Any) -> Any:
+    """numpy scalars to Python, NaN and infinity to ``None``, sequences to JSON text."""
+    if isinstance(value, dict):
+        return {str(k): _json_friendly(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | np.ndarray):
+        return json.dumps(_plain(value), allow_nan=False)
+    return _plain(value)
+
+
+def _plain(value: Any) -> Any:
+    """``value`` as plain JSON data: lists, Python scalars, ``None`` for NaN and infinity."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | np.ndarray):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    return str(value)
