@@ -177,6 +177,7 @@ def _command_schema(args: argparse.Namespace) -> int:
 
 def _command_compare(args: argparse.Namespace) -> int:
     from acc_sumo.studies.compare import compare_main
+    from acc_sumo.studies.progress import ProgressBar
 
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
     unknown = sorted(set(controllers) - set(FOLLOW_LAWS))
@@ -194,17 +195,20 @@ def _command_compare(args: argparse.Namespace) -> int:
         out,
         sensors=args.sensors,
         solver=args.solver,
-        progress=not args.quiet,
+        progress=None if args.quiet else ProgressBar("compare"),
     )
 
 
 def _command_paper(args: argparse.Namespace) -> int:
     from acc_sumo.studies.paper import run_paper
+    from acc_sumo.studies.progress import ProgressBar
 
     out = _prepare_out_dir(Path(args.out))
     try:
         report = run_paper(
-            out, progress=not args.quiet, scenarios=Path(args.scenarios) if args.scenarios else None
+            out,
+            progress=None if args.quiet else ProgressBar("paper", unit="case"),
+            scenarios=Path(args.scenarios) if args.scenarios else None,
         )
     except FileNotFoundError as error:
         raise UserInputError(str(error)) from None
@@ -214,6 +218,7 @@ def _command_paper(args: argparse.Namespace) -> int:
 
 def _command_batch(args: argparse.Namespace) -> int:
     from acc_sumo.studies.batch import BatchError, batch_main
+    from acc_sumo.studies.progress import ProgressBar
 
     if args.workers is not None and args.workers < 1:
         raise UserInputError(f"--workers must be at least 1, got {args.workers}")
@@ -227,7 +232,7 @@ def _command_batch(args: argparse.Namespace) -> int:
             resume=args.resume,
             retry_failed=args.retry_failed,
             traces=args.traces,
-            progress=not args.quiet,
+            progress=None if args.quiet else ProgressBar("batch", disable=False),
         )
     except BatchError as error:
         raise UserInputError(str(error)) from None

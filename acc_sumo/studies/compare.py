@@ -28,7 +28,7 @@ import pandas as pd
 from acc_sumo.metrics import METRIC_INFO, SUMMARY_KEYS
 from acc_sumo.scenario import Scenario, load_scenario
 from acc_sumo.simulation import RunResult, SimulationSettings, run_scenario
-from acc_sumo.studies.progress import Progress, as_progress
+from acc_sumo.studies.progress import Progress
 
 DECIMALS = 3
 """Decimals of the numbers in ``comparison.md`` (the best mark compares the shown values)."""
@@ -337,7 +337,6 @@ def compare_main(
     Returns 0, or 1 if any run failed (the others' results are written all the same).
     """
     settings = SimulationSettings(sensors=sensors, solver=solver)
-    progress = as_progress(progress, "compare")
     result = compare(scenarios, controllers, Path(out), settings, progress=progress)
     for comparison in result.scenarios.values():
         print(f"{comparison.name}: {comparison.title}")

@@ -28,7 +28,7 @@ from acc_sumo.scenario import load_scenario
 from acc_sumo.sensors.preprocess import PreprocessParams
 from acc_sumo.simulation import SimulationSettings, run_scenario
 from acc_sumo.studies.compare import compare
-from acc_sumo.studies.progress import Progress, as_progress
+from acc_sumo.studies.progress import Progress
 
 SOURCE_ROOT = Path(__file__).resolve().parents[2]
 """The checkout this module lives in (an editable install); site-packages otherwise."""
@@ -428,7 +428,6 @@ def run_paper(out: Path, progress: Progress | None = None, scenarios: Path | Non
 
     ``progress`` is told the steps done (a case each, then the report), labelled by name.
     """
-    progress = as_progress(progress, "paper", unit="case")
     folder = scenario_dir(scenarios)
     out.mkdir(parents=True, exist_ok=True)
     steps = _steps()

@@ -56,17 +56,3 @@ class ProgressBar:
         """Close the bar (also when the study stopped before its end)."""
         if self._bar is not None:
             self._bar.close()
-
-
-def as_progress(progress: Progress | bool | None, desc: str, unit: str = "run") -> Progress | None:
-    """``progress`` as a :data:`Progress` or ``None``.
-
-    Transitional: ``acc_sumo.cli`` still passes ``not args.quiet``; ``True`` becomes a
-    :class:`ProgressBar` named ``desc``, ``False`` becomes ``None``. Once the CLI passes a
-    callable or ``None``, the bool branch goes.
-    """
-    if progress is True:
-        return ProgressBar(desc, unit)
-    if progress is False or progress is None:
-        return None
-    return progress

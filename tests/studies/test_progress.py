@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from acc_sumo.studies.progress import ProgressBar, as_progress
+from acc_sumo.studies.progress import ProgressBar
 
 
 def test_progress_bar_follows_the_calls_and_closes_when_done():
@@ -13,13 +13,3 @@ def test_progress_bar_follows_the_calls_and_closes_when_done():
     assert bar._bar.postfix == "second"
     bar(3, 3, "third")
     assert bar._bar.n == 3 and bar._bar.disable  # closed
-
-
-def test_flags_from_the_command_line_become_a_bar_or_nothing():
-    def told(done: int, total: int, label: str) -> None:
-        pass
-
-    assert as_progress(None, "x") is None
-    assert as_progress(False, "x") is None
-    assert isinstance(as_progress(True, "x"), ProgressBar)
-    assert as_progress(told, "x") is told

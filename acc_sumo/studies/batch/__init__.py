@@ -64,7 +64,7 @@ from acc_sumo.studies.batch.summary import (
     write_summary,
 )
 from acc_sumo.studies.batch.worker import STATUSES, TIMING_COLUMNS, run_one
-from acc_sumo.studies.progress import Progress, as_progress
+from acc_sumo.studies.progress import Progress
 
 __all__ = [
     "FIGURES_DIR",
@@ -122,7 +122,6 @@ def batch_main(
     out = Path(out)
     if retry_failed and not resume:
         raise BatchError("--retry-failed continues an earlier batch: pass --resume as well")
-    progress = as_progress(progress, "batch")
     report = run_batch(sweep.runs, out, workers, scheduler, resume, retry_failed, traces, progress)
     _copy_sweep_file(Path(sweep_path), out)
     results = pd.read_parquet(out / RESULTS_FILE)
