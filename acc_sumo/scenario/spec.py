@@ -1,14 +1,14 @@
-"""Scenario files: TOML in, typed and validated :class:`Scenario` objects out.
+"""The scenario file as typed models: every key, its unit, its default and its limits.
 
-A scenario is data. It is read once, here, and every problem is reported as one
-:class:`ScenarioError` that names the file, the dotted key (``vehicles[1].speed_profile[2]``)
-and what is wrong, in words a non-programmer can act on. Everything downstream trusts the
-objects this module returns.
+A scenario is data. These frozen models (pydantic v2 dataclasses) are the one description of the
+file format: :mod:`acc_sumo.scenario.load` reads TOML into them and words every problem as one
+:class:`ScenarioError` line, :mod:`acc_sumo.scenario.schema` writes the same models as a JSON
+Schema for editors, and everything downstream reads the attributes and trusts them.
 
 Format (all lengths in metres, speeds in m/s, times in seconds)::
 
     title = "Cut-in at 7 s"          # required
-    duration_s = 20.0                # required, > 0
+    duration_s = 20.0                # required, 0 < duration_s <= 24 h
     step_s = 0.05                    # optional, control period = SUMO step
     seed = 1                         # optional
     preset = "simulation"            # optional, one of PRESETS
@@ -27,29 +27,54 @@ Format (all lengths in metres, speeds in m/s, times in seconds)::
     speed_mps = 15.0
     speed_profile = [[0.0, 15.0], [20.0, 15.0]]
     lane_changes = [{ at_s = 7.0, to_lane = 0, duration_s = 1.5 }]
+    [[pedestrians]]                  # zero or more
+    [sensors]                        # optional, [sensors.radar], [sensors.camera]
 
-Validation walks the file in order and stops at the first problem. Checks that need another
-part of the file are made as soon as that part is known: lanes are checked against ``[road]``
-wherever ``[road]`` is written, ``step_s <= duration_s`` as soon as both are read, and the
-start positions (overlaps at t = 0, the road end) once the whole file has been read.
+Validation is complete at load: whatever would fail once SUMO runs, or hang, is refused here
+(the ``MAX_*`` limits below say where the line is and why). Each key is checked against its own
+type and range first; the checks that need several keys run once every key is valid, in three
+stages: lanes against ``[road]``, ids, step against duration, people's reach and sensor rates;
+then the start positions; then a lone lead that would leave the road. Of several problems, the
+loader reports the one written first in the file.
 """
 
 from __future__ import annotations
 
+import ast
 import dataclasses
-import difflib
+import inspect
+import itertools
 import math
-import os
-import tomllib
+import re
+import textwrap
 import typing
 from bisect import bisect_right
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
-from datetime import date, datetime, time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
-from acc_sumo.sensors.settings import SensorSettings
+import pydantic.dataclasses
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    Strict,
+    TypeAdapter,
+    create_model,
+    field_validator,
+    model_validator,
+)
+from pydantic.json_schema import SkipJsonSchema
+
+from acc_sumo.controller.presets import PRESET_NAMES
+from acc_sumo.sensors.settings import (
+    WEATHER_FACTORS,
+    CameraSettings,
+    RadarSettings,
+    SensorSettings,
+)
+from acc_sumo.signals import Timing, is_whole_multiple
 
 __all__ = [
     "PRESETS",
@@ -60,21 +85,61 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "VehicleSpec",
-    "load_scenario",
-    "parse_scenario",
 ]
 
-PRESETS: tuple[str, ...] = ("simulation", "experiment")
-"""Parameter sets a scenario can select: the paper's simulation study or its experiment."""
+PRESETS: tuple[str, ...] = PRESET_NAMES
+"""Parameter sets a scenario can select (``acc_sumo.controller.presets.PRESETS``)."""
+
+_TIMING = Timing()
+"""The default control period and the plant sub-step (``acc_sumo.signals.Timing``)."""
 
 START_MARGIN_M = 5.0  # m
 """Distance from the road start to the rearmost body at t = 0."""
-
 ROAD_END_MARGIN_M = 1.0  # m
-"""No front bumper may start closer than this to the road end."""
-
+"""No front bumper (and no person) may start closer than this to the road end."""
 SEED_MAX = 2**31 - 1
 """Largest accepted seed: SUMO's ``--seed`` is a signed 32-bit integer."""
+EGO_ID = "ego"
+"""SUMO id of the ego vehicle (``acc_sumo.traffic.sumo.EGO_ID``); no road user may take it."""
+MAX_SPEED_MPS = 70.0  # m/s
+"""Top speed of every SUMO vehicle type and lane (``maxSpeed`` in ``traffic/sumo.py``,
+``LANE_SPEED_LIMIT_MPS`` in ``traffic/road.py``): SUMO refuses a faster departure speed and
+clips a faster commanded speed."""
+MAX_PROFILE_DECEL_MPS2 = 10.0  # m/s^2
+"""Hardest braking a speed profile may script: about 1 g, what tyres give on dry asphalt
+(``TRAFFIC_MAX_DECEL_MPS2`` in ``traffic/sumo.py``, which raises each vehicle's SUMO ``decel``
+to what its profile asks)."""
+MAX_DURATION_S = 86400.0  # s
+"""Longest run: 24 h of simulated time."""
+MAX_CONTROL_STEPS = 1_000_000
+"""Most control steps in a run (``duration_s / step_s``): the trace keeps one row of some kB per
+step in memory, so a million steps are a few GB."""
+MAX_ROAD_LENGTH_M = 100_000.0  # m
+"""Longest road: 100 km, an hour at highway speed, far beyond any ACC manoeuvre."""
+MAX_LANES = 10
+"""Most lanes of the road: wider than any real carriageway; SUMO's sublane model keeps state
+for every 0.4 m of road width."""
+MAX_LANE_WIDTH_M = 10.0  # m
+"""Widest lane: beyond any real lane (3-4 m), and SUMO models each lane in 0.4 m sublanes."""
+MAX_PEDESTRIAN_SPEED_MPS = 10.0  # m/s
+"""Fastest lateral walking speed: a sprint."""
+PEDESTRIAN_ROADSIDE_M = 50.0  # m
+"""How far beyond either road edge a person may be during the run: a crossing begins and ends
+beside the road; no sensor looks farther to the side (the radar's widest cone reaches 42 m)."""
+MAX_RADAR_SLOTS = 256
+"""Most radar track slots: each cycle builds one record per slot (the ESR sends 64)."""
+MAX_SENSOR_LATENCY_S = 1.0  # s
+"""Longest sensor latency: frames wait this long in memory before delivery; data a second old
+is of no use to an ACC."""
+MAX_SENSOR_CYCLES_PER_STEP = 100
+"""Most sensor cycles simulated per control step: a period mistyped a thousand times too short
+(0.00005 for 0.05 s) would otherwise look like a hang."""
+MAX_CLUTTER_POLES = 1000
+"""Most roadside poles in radar range (``range_m / clutter_spacing_m``): every pole is a scene
+object at every step."""
+
+SUMO_ID_PATTERN = r"^[^\s|\\'\";,<>&]+$"
+"""What SUMO accepts as a vehicle or person id: no white space and none of ``|\\'";,<>&``."""
 
 
 class ScenarioError(Exception):
@@ -101,66 +166,261 @@ class ScenarioError(Exception):
         return ": ".join(parts)
 
 
-@dataclass(frozen=True)
+# --------------------------------------------------------------------------------------------
+# The vocabulary of file models (also used by the sweep file, ``acc_sumo.scenario.sweep_file``)
+
+Loc = tuple[str | int, ...]
+"""Where a value sits below the value being validated: keys and list indices."""
+
+
+class Problem(ValueError):
+    """Raised by a validator: one or more ``(loc, message)`` pairs, ``loc`` relative to the
+    value the validator checks. The loader turns the first one in file order into the error."""
+
+    def __init__(self, *items: tuple[Loc, str]) -> None:
+        super().__init__("; ".join(message for _, message in items))
+        self.items: tuple[tuple[Loc, str], ...] = items
+
+
+class Say:
+    """``Annotated[..., Say(...)]``: how the loader words an error of this value.
+
+    ``noun`` names a key or a choice ("preset", "distribution"); ``why`` gives the reason of an
+    upper bound; ``hint`` is added when a table was written where an array belongs; ``parts``
+    gives ``(name, unit)`` of each item of a fixed-size array; keyword ``texts`` replace the
+    message of one pydantic error type (``too_short=...``), with ``{got}`` the value in words
+    and ``{input}`` the value itself.
+    """
+
+    def __init__(
+        self,
+        *,
+        noun: str = "",
+        why: str = "",
+        hint: str = "",
+        parts: tuple[tuple[str, str], ...] = (),
+        **texts: str,
+    ) -> None:
+        self.noun, self.why, self.hint, self.parts, self.texts = noun, why, hint, parts, texts
+
+
+MODEL_CONFIG = ConfigDict(extra="forbid", allow_inf_nan=False, use_attribute_docstrings=True)
+"""Every file model: unknown keys refused, numbers finite, attribute docstrings as descriptions."""
+
+
+def file_model(cls: type) -> Any:
+    """Decorator: ``cls`` as a frozen pydantic dataclass with :data:`MODEL_CONFIG`."""
+    return pydantic.dataclasses.dataclass(frozen=True, config=MODEL_CONFIG)(cls)
+
+
+def _drop_default(schema: dict[str, Any]) -> None:
+    schema.pop("default", None)
+
+
+def absent() -> Any:
+    """Default of a key that may be left out and is then None (no ``null`` in the schema)."""
+    return Field(default=None, json_schema_extra=_drop_default)
+
+
+Number = Annotated[float, Strict()]
+"""A finite number; an integer is read as a float, a string or boolean is refused."""
+Positive = Annotated[float, Strict(), Field(gt=0)]
+NonNegative = Annotated[float, Strict(), Field(ge=0)]
+Whole = Annotated[int, Strict()]
+"""An integer; ``2.0`` is refused."""
+Text = Annotated[str, Strict(), Field(pattern=r"\S")]
+"""A string with at least one visible character."""
+Seed = Annotated[
+    int,
+    Strict(),
+    Field(ge=0, le=SEED_MAX),
+    Say(
+        greater_than_equal=f"must be between 0 and {SEED_MAX}, got {{input}}",
+        less_than_equal=f"must be between 0 and {SEED_MAX}, got {{input}}",
+    ),
+]
+"""A random seed SUMO accepts."""
+SumoId = Annotated[
+    str,
+    Strict(),
+    Field(pattern=SUMO_ID_PATTERN),
+    Say(
+        string_pattern_mismatch="'{input}' is not an id SUMO accepts: no spaces and none of "
+        "| \\ ' \" ; , < > &"
+    ),
+]
+Lane = Annotated[
+    int,
+    Strict(),
+    Field(ge=0),
+    Say(greater_than_equal="lane {input} does not exist: lanes are numbered from 0, the rightmost"),
+]
+"""A lane index, 0 = rightmost; checked against ``road.lanes`` once the road is known."""
+_SPEED_WHY = "the top speed of SUMO's vehicle types"
+Speed = Annotated[float, Strict(), Field(ge=0, le=MAX_SPEED_MPS), Say(why=_SPEED_WHY)]
+"""A speed SUMO can drive (m/s)."""
+Length = Annotated[float, Strict(), Field(gt=0)]
+_PAIR = "expected a [time_s, speed_mps] pair, got {got}"
+ProfilePoint = Annotated[
+    tuple[NonNegative, Speed],
+    Say(parts=(("time", "s"), ("speed", "m/s")), tuple_type=_PAIR, too_short=_PAIR, too_long=_PAIR),
+]
+_LOW_HIGH = "expected a [low, high] pair of numbers, got {got}"
+LowHigh = Annotated[
+    tuple[Number, Number], Say(tuple_type=_LOW_HIGH, too_short=_LOW_HIGH, too_long=_LOW_HIGH)
+]
+
+
+def _fmt(x: float) -> str:
+    """A number as a person would write it: 7.5, 3000, 0.05."""
+    return f"{x:g}"
+
+
+# --------------------------------------------------------------------------------------------
+# The road users
+
+
+@file_model
 class RoadSpec:
     """A straight multi-lane road, lane 0 being the rightmost."""
 
-    lanes: int = 2
+    lanes: Annotated[
+        int,
+        Strict(),
+        Field(ge=1, le=MAX_LANES),
+        Say(greater_than_equal="the road needs at least 1 lane, got {input}"),
+    ] = 2
     """Number of lanes (-)."""
-    length_m: float = 3000.0
+    length_m: Annotated[float, Strict(), Field(gt=0, le=MAX_ROAD_LENGTH_M), Say(why="100 km")] = (
+        3000.0
+    )
     """Road length (m)."""
-    lane_width_m: float = 3.5
+    lane_width_m: Annotated[float, Strict(), Field(gt=0, le=MAX_LANE_WIDTH_M)] = 3.5
     """Width of every lane (m)."""
 
 
-@dataclass(frozen=True)
+@file_model
 class EgoSpec:
     """The ACC-equipped vehicle, driven by our plant, not by SUMO."""
 
-    speed_mps: float
+    speed_mps: Speed
     """Initial speed v_h(0) (m/s)."""
-    set_speed_mps: float
+    set_speed_mps: Annotated[float, Strict(), Field(gt=0, le=MAX_SPEED_MPS), Say(why=_SPEED_WHY)]
     """Driver's set speed v_set for speed-control mode (m/s)."""
-    lane: int = 0
+    lane: Lane = 0
     """Lane the ego drives in, 0 = rightmost (-)."""
-    length_m: float = 2.5
+    length_m: Length = 2.5
     """Body length (m); the paper's 250 kg platform is small."""
-    width_m: float = 1.4
+    width_m: Length = 1.4
     """Body width (m)."""
 
 
-@dataclass(frozen=True)
+@file_model
 class LaneChange:
     """A scripted lane change of a traffic vehicle."""
 
-    at_s: float
+    at_s: NonNegative
     """Simulation time at which the lane change starts (s)."""
-    to_lane: int
+    to_lane: Lane
     """Target lane index, 0 = rightmost (-)."""
-    duration_s: float
+    duration_s: Positive
     """Time the manoeuvre takes (s)."""
 
 
-@dataclass(frozen=True)
+def _constant_profile(data: dict[str, Any]) -> tuple[tuple[float, float], ...]:
+    return ((0.0, data["speed_mps"]),)
+
+
+@file_model
 class VehicleSpec:
     """A SUMO traffic vehicle with a scripted speed profile and lane changes."""
 
-    id: str
-    """SUMO vehicle id, unique within the scenario and never "ego"."""
-    lane: int
+    id: SumoId
+    """SUMO vehicle id, unique among the road users and never "ego"."""
+    lane: Lane
     """Initial lane, 0 = rightmost (-)."""
-    gap_m: float
+    gap_m: Number
     """Initial gap, ego front bumper to this vehicle's rear bumper (m); negative: behind the ego."""
-    speed_mps: float
+    speed_mps: Speed
     """Initial speed (m/s)."""
-    speed_profile: tuple[tuple[float, float], ...]
-    """Breakpoints (time s, speed m/s), linear in between, first/last value held outside."""
+    speed_profile: Annotated[
+        tuple[ProfilePoint, ...],
+        Field(min_length=1),
+        Say(
+            too_short="needs at least one [time_s, speed_mps] point "
+            "(leave it out for a constant speed)"
+        ),
+    ] = Field(default_factory=_constant_profile)
+    """Breakpoints [time s, speed m/s], linear in between, first/last value held outside;
+    left out: the initial speed, held."""
     lane_changes: tuple[LaneChange, ...] = ()
     """Scripted lane changes in time order."""
-    length_m: float = 4.5
+    length_m: Length = 4.5
     """Body length (m)."""
-    width_m: float = 1.8
+    width_m: Length = 1.8
     """Body width (m)."""
+
+    @field_validator("speed_profile")
+    @classmethod
+    def _times_increase(cls, profile: tuple[tuple[float, float], ...]) -> Any:
+        for i in range(1, len(profile)):
+            t, previous = profile[i][0], profile[i - 1][0]
+            if t <= previous:
+                raise Problem(
+                    (
+                        (i,),
+                        f"times must strictly increase: {_fmt(t)} s is not after "
+                        f"the previous point's {_fmt(previous)} s",
+                    )
+                )
+        return profile
+
+    @field_validator("speed_profile")
+    @classmethod
+    def _brakes_within_grip(cls, profile: tuple[tuple[float, float], ...]) -> Any:
+        for i, ((t0, v0), (t1, v1)) in enumerate(itertools.pairwise(profile), start=1):
+            if t1 > t0 and (v0 - v1) / (t1 - t0) > MAX_PROFILE_DECEL_MPS2:
+                decel = (v0 - v1) / (t1 - t0)
+                raise Problem(
+                    (
+                        (i,),
+                        f"asks for {decel:.3g} m/s^2 of braking ({_fmt(v0)} to {_fmt(v1)} m/s "
+                        f"from {_fmt(t0)} s to {_fmt(t1)} s); at most "
+                        f"{_fmt(MAX_PROFILE_DECEL_MPS2)} m/s^2 (about 1 g, the grip of tyres "
+                        "on dry asphalt)",
+                    )
+                )
+        return profile
+
+    @field_validator("lane_changes")
+    @classmethod
+    def _in_time_order(cls, changes: tuple[LaneChange, ...]) -> Any:
+        for i in range(1, len(changes)):
+            at, previous = changes[i].at_s, changes[i - 1].at_s
+            if at <= previous:
+                raise Problem(
+                    (
+                        (i, "at_s"),
+                        f"lane changes must be in time order: {_fmt(at)} s is not after "
+                        f"the previous lane change at {_fmt(previous)} s",
+                    )
+                )
+        return changes
+
+    @model_validator(mode="after")
+    def _changes_lane(self) -> VehicleSpec:
+        lane = self.lane
+        for i, change in enumerate(self.lane_changes):
+            if change.to_lane == lane:
+                raise Problem(
+                    (
+                        ("lane_changes", i, "to_lane"),
+                        f"the vehicle is already in lane {lane} at {_fmt(change.at_s)} s; "
+                        "to_lane must be a different lane",
+                    )
+                )
+            lane = change.to_lane
+        return self
 
     def speed_at(self, t_s: float) -> float:
         """Commanded speed (m/s) at time ``t_s`` (s), with ``numpy.interp`` semantics."""
@@ -174,22 +434,38 @@ class VehicleSpec:
         t0, t1, v0, v1 = times[i - 1], times[i], speeds[i - 1], speeds[i]
         return float(v0 + (v1 - v0) * (t_s - t0) / (t1 - t0))
 
+    def distance_at(self, t_s: float) -> float:
+        """Distance the speed profile covers from 0 to ``t_s`` (m): the integral of
+        :meth:`speed_at`, exact for the piecewise-linear profile (SUMO may lag behind it)."""
+        if t_s <= 0.0:
+            return 0.0
+        knots = [0.0, *(t for t, _ in self.speed_profile if 0.0 < t < t_s), t_s]
+        return sum(
+            (b - a) * (self.speed_at(a) + self.speed_at(b)) / 2.0
+            for a, b in itertools.pairwise(knots)
+        )
 
-@dataclass(frozen=True)
+
+@file_model
 class PedestrianSpec:
     """A person crossing the road, moved laterally through SUMO (paper Fig. 10-11)."""
 
-    id: str
-    """SUMO person id, unique within the scenario."""
-    gap_m: float
+    id: SumoId
+    """SUMO person id, unique among the road users and never "ego"."""
+    gap_m: Positive
     """Longitudinal distance from the ego front bumper at t = 0 to the person (m)."""
-    lateral_m: float
+    lateral_m: Number
     """Initial lateral offset from the ego's lane centre (m), positive left."""
-    speed_mps: float
+    speed_mps: Annotated[
+        float,
+        Strict(),
+        Field(ge=-MAX_PEDESTRIAN_SPEED_MPS, le=MAX_PEDESTRIAN_SPEED_MPS),
+        Say(why="a sprint"),
+    ]
     """Lateral walking speed (m/s): positive walks to the left, negative to the right."""
-    start_s: float = 0.0
+    start_s: NonNegative = 0.0
     """Time the person starts to walk (s); before it they stand still."""
-    width_m: float = 0.5
+    width_m: Length = 0.5
     """Body width (m)."""
 
     def lateral_at(self, t_s: float) -> float:
@@ -197,32 +473,179 @@ class PedestrianSpec:
         return self.lateral_m + self.speed_mps * max(0.0, t_s - self.start_s)
 
 
-@dataclass(frozen=True)
+# --------------------------------------------------------------------------------------------
+# Sensor settings: the frozen dataclasses of ``acc_sumo.sensors.settings``, read through models
+
+
+class FromModel:
+    """Metadata of :func:`from_model`: the frozen dataclass ``target`` read through the
+    pydantic ``model`` (the loader follows it to word errors inside the table)."""
+
+    def __init__(self, target: type, model: type[BaseModel]) -> None:
+        self.target = target
+        self.model = model
+        self.adapter: TypeAdapter[BaseModel] = TypeAdapter(model)
+
+    def build(self, value: Any) -> Any:
+        """``value`` (a table) read with the model, then built into the dataclass; an instance
+        of the dataclass is taken as it is."""
+        if isinstance(value, self.target):
+            return value
+        fields = dict(self.adapter.validate_python(value))
+        try:
+            return self.target(**fields)
+        except ValueError as error:
+            raise self.problem(error) from None
+
+    def problem(self, error: ValueError) -> Problem:
+        """``"RadarSettings.fov_deg must be ..."`` (``acc_sumo.checks``) -> ``fov_deg``."""
+        text = str(error)
+        match = re.fullmatch(r"(\w+)\.(\w+) (.*)", text, flags=re.DOTALL)
+        names = {f.name for f in dataclasses.fields(self.target)}
+        if match and match.group(1) == self.target.__name__ and match.group(2) in names:
+            return Problem(((match.group(2),), match.group(3)))
+        return Problem(((), text))
+
+
+def from_model(target: type, model: type[BaseModel]) -> Any:
+    """``Annotated`` type of a frozen settings dataclass read from a table through ``model``;
+    the dataclass's ``__post_init__`` makes the final checks, and its ValueError is reported
+    under the field it names. The JSON Schema is the model's."""
+    marker = FromModel(target, model)
+    return Annotated[target, marker, PlainValidator(marker.build, json_schema_input_type=model)]
+
+
+_LATENCY = Annotated[
+    float, Strict(), Field(le=MAX_SENSOR_LATENCY_S), Say(why="frames wait in memory this long")
+]
+_SETTINGS_FIELDS: dict[tuple[type, str], Any] = {
+    (RadarSettings, "slots"): Annotated[
+        int, Strict(), Field(le=MAX_RADAR_SLOTS), Say(why="one record per slot and cycle")
+    ],
+    (RadarSettings, "latency_s"): _LATENCY,
+    (CameraSettings, "latency_s"): _LATENCY,
+    (SensorSettings, "weather"): Annotated[Literal[tuple(WEATHER_FACTORS)], Say(noun="weather")],
+}
+"""Where the file is stricter than the dataclass: the limits above, and the weather names."""
+
+
+def _attribute_docs(cls: type) -> dict[str, str]:
+    """The docstring written under each field of ``cls`` (empty if the source is missing)."""
+    try:
+        tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
+    except (OSError, TypeError):
+        return {}
+    body = tree.body[0].body if tree.body and isinstance(tree.body[0], ast.ClassDef) else []
+    docs = {}
+    for node, after in itertools.pairwise(body):
+        if (
+            isinstance(node, ast.AnnAssign)
+            and isinstance(node.target, ast.Name)
+            and isinstance(after, ast.Expr)
+            and isinstance(after.value, ast.Constant)
+            and isinstance(after.value.value, str)
+        ):
+            docs[node.target.id] = inspect.cleandoc(after.value.value)
+    return docs
+
+
+def _toml_type(hint: Any) -> Any:
+    """The file-model type of a settings field typed ``hint``."""
+    if dataclasses.is_dataclass(hint):
+        return from_model(hint, settings_model(hint))
+    simple = {float: Number, int: Whole, str: Text, bool: Annotated[bool, Strict()]}
+    if hint in simple:
+        return simple[hint]
+    if hint == tuple[float, float]:
+        return LowHigh
+    raise TypeError(f"no scenario-file type for settings fields of type {hint!r}")
+
+
+def settings_model(cls: type) -> type[BaseModel]:
+    """The pydantic model of the frozen settings dataclass ``cls``: the same fields, defaults
+    and docstrings (the dataclass stays their one home), file types, and the file's limits."""
+    hints = typing.get_type_hints(cls)
+    docs = _attribute_docs(cls)
+    fields: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        annotation = _SETTINGS_FIELDS.get((cls, f.name)) or _toml_type(hints[f.name])
+        if f.default is not dataclasses.MISSING:
+            default = Field(default=f.default, description=docs.get(f.name))
+        else:
+            default = Field(default_factory=f.default_factory, description=docs.get(f.name))
+        fields[f.name] = (annotation, default)
+    config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    return create_model(
+        cls.__name__, __config__=config, __doc__=inspect.getdoc(cls), __module__=__name__, **fields
+    )
+
+
+Sensors = from_model(SensorSettings, settings_model(SensorSettings))
+
+
+# --------------------------------------------------------------------------------------------
+# The scenario
+
+
+def _whole_substeps(step_s: float) -> float:
+    substep = _TIMING.plant_substep_s
+    if not is_whole_multiple(step_s, substep):
+        raise ValueError(
+            f"must be a whole multiple of the plant sub-step {_fmt(substep)} s "
+            f"(the plant integrates in whole sub-steps), got {_fmt(step_s)} s"
+        )
+    return step_s
+
+
+@file_model
 class Scenario:
     """One validated test scenario: road, ego vehicle and scripted traffic."""
 
-    title: str
+    title: Text
     """Human-readable title, used in reports and figures."""
-    duration_s: float
+    duration_s: Annotated[float, Strict(), Field(gt=0, le=MAX_DURATION_S), Say(why="24 h")]
     """Simulated time (s)."""
     ego: EgoSpec
     """The ACC vehicle."""
-    step_s: float = 0.05
-    """Control period, equal to the SUMO step (s)."""
-    seed: int = 1
+    step_s: Annotated[float, Strict(), Field(gt=0), pydantic.AfterValidator(_whole_substeps)] = (
+        _TIMING.step_s
+    )
+    """Control period, equal to the SUMO step (s); a whole multiple of the plant sub-step."""
+    seed: Seed = 1
     """Random seed for sensor noise and SUMO (-)."""
-    preset: str = "simulation"
+    preset: Annotated[Literal[PRESET_NAMES], Say(noun="preset")] = "simulation"
     """Parameter set, one of PRESETS."""
-    road: RoadSpec = field(default_factory=RoadSpec)
+    road: RoadSpec = Field(default_factory=RoadSpec)
     """The road."""
-    vehicles: tuple[VehicleSpec, ...] = ()
+    vehicles: Annotated[
+        tuple[VehicleSpec, ...], Say(hint=" (write [[vehicles]], not [vehicles])")
+    ] = ()
     """SUMO traffic vehicles."""
-    pedestrians: tuple[PedestrianSpec, ...] = ()
+    pedestrians: Annotated[
+        tuple[PedestrianSpec, ...], Say(hint=" (write [[pedestrians]], not [pedestrians])")
+    ] = ()
     """People crossing the road."""
-    sensors: SensorSettings = field(default_factory=SensorSettings)
+    sensors: Sensors = Field(default_factory=SensorSettings)
     """Radar, camera and weather settings (``[sensors]``; the default profile if absent)."""
-    source: Path | None = None
-    """File the scenario was loaded from, None if built in code."""
+    source: SkipJsonSchema[Path | None] = None
+    """File the scenario was loaded from, None if built in code (not a key of the file)."""
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _check_together(cls, data: Any, handler: Any) -> Scenario:
+        """The checks that need several keys, once each key is valid (module docstring)."""
+        scenario = handler(data)
+        step_given = _given(data, "step_s", position=3)
+        stages: list[Callable[[], list[tuple[Loc, str]]]] = [
+            lambda: _setting_problems(scenario, step_given),
+            lambda: _start_problems(scenario),
+            lambda: _lone_lead_problems(scenario),
+        ]
+        for stage in stages:
+            items = stage()
+            if items:
+                raise Problem(*items)
+        return scenario
 
     @property
     def ego_start_m(self) -> float:
@@ -238,88 +661,48 @@ class Scenario:
         """Front-bumper position of ``v`` along the road at t = 0 (m), SUMO's departPos."""
         return self.ego_start_m + v.gap_m + v.length_m
 
-
-# --------------------------------------------------------------------------------------------
-# Loading
-
-
-def load_scenario(path: str | os.PathLike[str]) -> Scenario:
-    """Read and validate a scenario TOML file; raise :class:`ScenarioError` on any problem."""
-    p = Path(path)
-    if not p.exists():
-        raise ScenarioError(p, "", "scenario file not found")
-    try:
-        raw = p.read_bytes()
-    except OSError as e:
-        raise ScenarioError(p, "", f"cannot read scenario file: {e.strerror or e}") from e
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise ScenarioError(p, "", f"not valid TOML: the file is not UTF-8 text ({e})") from e
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(p, "", f"not valid TOML: {e}") from e
-    return parse_scenario(data, p)
+    def road_edges_m(self) -> tuple[float, float]:
+        """Right and left road edge, lateral offsets from the ego's lane centre (m)."""
+        width = self.road.lane_width_m
+        right = -(self.ego.lane + 0.5) * width
+        return right, right + self.road.lanes * width
 
 
-def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
-    """Validate already-parsed TOML data; raise :class:`ScenarioError` on the first problem."""
-    return _Parser(path).scenario(data)
+def _given(data: Any, name: str, position: int) -> bool:
+    """Whether ``name`` was written: a key of the table, or a constructor argument (pydantic
+    hands a constructor call over as ``ArgsKwargs``, with ``args`` and ``kwargs``)."""
+    if isinstance(data, dict):
+        return name in data
+    return (
+        name in (getattr(data, "kwargs", None) or {}) or len(getattr(data, "args", ())) > position
+    )
 
 
 # --------------------------------------------------------------------------------------------
-# Validation helpers
-
-_TOP_KEYS = (
-    "title",
-    "duration_s",
-    "step_s",
-    "seed",
-    "preset",
-    "road",
-    "ego",
-    "vehicles",
-    "pedestrians",
-    "sensors",
-)
-_TABLE_HEADERS = {
-    "road": "[road]",
-    "ego": "[ego]",
-    "vehicles": "[[vehicles]]",
-    "pedestrians": "[[pedestrians]]",
-}
+# Checks that need several keys
 
 
-def _fmt(x: float) -> str:
-    """A number as a person would write it: 7.5, 3000, 0.05."""
-    return f"{x:g}"
-
-
-def _describe(value: Any) -> str:
-    """A TOML value as it would be named in an error message."""
-    if isinstance(value, bool):
-        return f"boolean {'true' if value else 'false'}"
-    if isinstance(value, int):
-        return f"integer {value}"
-    if isinstance(value, float):
-        return f"number {value!r}"
-    if isinstance(value, str):
-        text = value if len(value) <= 40 else value[:37] + "..."
-        return f"string {text!r}"
-    if isinstance(value, dict):
-        return "a table"
-    if isinstance(value, list):
-        if value and all(isinstance(item, dict) for item in value):
-            return "an array of tables"
-        return f"an array of {len(value)} item{'' if len(value) == 1 else 's'}"
-    if isinstance(value, datetime | date | time):
-        return f"date/time {value.isoformat()}"
-    return type(value).__name__
-
-
-def _join(prefix: str, name: str) -> str:
-    return f"{prefix}.{name}" if prefix else name
+def _setting_problems(sc: Scenario, step_given: bool) -> list[tuple[Loc, str]]:
+    """Step against duration, lanes against the road, ids, people's reach, sensor rates."""
+    items: list[tuple[Loc, str]] = []
+    if sc.step_s > sc.duration_s:
+        if step_given:
+            message = f"must not exceed duration_s ({_fmt(sc.duration_s)} s), got {_fmt(sc.step_s)}"
+            items.append((("step_s",), message + " s"))
+        else:
+            message = f"must be at least step_s (default {_fmt(sc.step_s)} s)"
+            items.append((("duration_s",), f"{message}, got {_fmt(sc.duration_s)} s"))
+    elif sc.duration_s / sc.step_s > MAX_CONTROL_STEPS:
+        items.append(
+            (
+                ("duration_s",),
+                f"{_fmt(sc.duration_s)} s at step_s = {_fmt(sc.step_s)} s is "
+                f"{round(sc.duration_s / sc.step_s)} control steps, more than the "
+                f"{MAX_CONTROL_STEPS} a run may have (each keeps a trace row in memory): "
+                "shorten the run or lengthen step_s",
+            )
+        )
+    return items + _lane_problems(sc) + _id_problems(sc) + _reach_problems(sc) + _rate_problems(sc)
 
 
 def _lanes_text(lanes: int) -> str:
@@ -328,425 +711,89 @@ def _lanes_text(lanes: int) -> str:
     return f"the road has {lanes} lanes (0..{lanes - 1})"
 
 
-@dataclass(frozen=True)
-class _Field:
-    """How one key of a table is read."""
+def _lane_problems(sc: Scenario) -> list[tuple[Loc, str]]:
+    lanes = sc.road.lanes
+    used: list[tuple[Loc, int]] = [(("ego", "lane"), sc.ego.lane)]
+    for i, v in enumerate(sc.vehicles):
+        used.append((("vehicles", i, "lane"), v.lane))
+        used += [
+            (("vehicles", i, "lane_changes", j, "to_lane"), change.to_lane)
+            for j, change in enumerate(v.lane_changes)
+        ]
+    return [
+        (loc, f"lane {lane} does not exist: {_lanes_text(lanes)}")
+        for loc, lane in used
+        if lane >= lanes
+    ]
 
-    read: Callable[[Any, str], Any]
-    required: bool = False
+
+def _id_problems(sc: Scenario) -> list[tuple[Loc, str]]:
+    """Ids are unique among vehicles and people together, and none is the ego's."""
+    users = [("vehicles", i, v.id, "vehicle") for i, v in enumerate(sc.vehicles)]
+    users += [("pedestrians", i, p.id, "pedestrian") for i, p in enumerate(sc.pedestrians)]
+    seen: dict[str, str] = {}
+    items: list[tuple[Loc, str]] = []
+    for table, i, uid, kind in users:
+        loc = (table, i, "id")
+        if uid == EGO_ID:
+            items.append((loc, f"'{EGO_ID}' is reserved for the ego vehicle; choose another id"))
+        elif uid in seen:
+            items.append((loc, f"duplicate {kind} id '{uid}' (already used by {seen[uid]})"))
+        else:
+            seen[uid] = f"{table}[{i}]"
+    return items
 
 
-class _Parser:
-    """Walks parsed TOML in file order, raising a ScenarioError at the first problem."""
-
-    def __init__(self, path: Path | None) -> None:
-        self.path = path
-        self.lanes: int | None = None  # known once [road] is valid (or absent)
-
-    def error(self, key: str, message: str) -> ScenarioError:
-        return ScenarioError(self.path, key, message)
-
-    # -- scalars ---------------------------------------------------------------------------
-
-    def number(self, value: Any, key: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.error(key, f"expected a number, got {_describe(value)}")
-        if not math.isfinite(value):
-            raise self.error(key, f"expected a finite number, got {value!r}")
-        return float(value)
-
-    def positive(self, value: Any, key: str) -> float:
-        x = self.number(value, key)
-        if x <= 0.0:
-            raise self.error(key, f"must be greater than 0, got {_fmt(x)}")
-        return x
-
-    def non_negative(self, value: Any, key: str) -> float:
-        x = self.number(value, key)
-        if x < 0.0:
-            raise self.error(key, f"must not be negative, got {_fmt(x)}")
-        return x
-
-    def integer(self, value: Any, key: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(key, f"expected a whole number (integer), got {_describe(value)}")
-        return value
-
-    def text(self, value: Any, key: str) -> str:
-        if not isinstance(value, str):
-            raise self.error(key, f"expected a string, got {_describe(value)}")
-        if not value.strip():
-            raise self.error(key, "must not be empty")
-        return value
-
-    def lane(self, value: Any, key: str) -> int:
-        lane = self.integer(value, key)
-        if self.lanes is not None and not 0 <= lane < self.lanes:
-            raise self.error(key, f"lane {lane} does not exist: {_lanes_text(self.lanes)}")
-        return lane
-
-    def seed(self, value: Any, key: str) -> int:
-        seed = self.integer(value, key)
-        if not 0 <= seed <= SEED_MAX:
-            raise self.error(key, f"must be between 0 and {SEED_MAX}, got {seed}")
-        return seed
-
-    def preset(self, value: Any, key: str) -> str:
-        name = self.text(value, key)
-        if name not in PRESETS:
-            close = difflib.get_close_matches(name, PRESETS, n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            choices = ", ".join(PRESETS)
-            raise self.error(key, f"unknown preset '{name}'{hint} (choose one of: {choices})")
-        return name
-
-    # -- containers ------------------------------------------------------------------------
-
-    def table(self, value: Any, key: str) -> dict[str, Any]:
-        if isinstance(value, dict):
-            return value
-        name = key.rsplit(".", 1)[-1]
-        hint = ""
-        if isinstance(value, list) and name in ("road", "ego"):
-            hint = f" (write [{name}], not [[{name}]])"
-        raise self.error(key, f"expected a table, got {_describe(value)}{hint}")
-
-    def array(self, value: Any, key: str) -> list[Any]:
-        if isinstance(value, list):
-            return value
-        hint = ""
-        if isinstance(value, dict):
-            name = key.rsplit(".", 1)[-1]
-            hint = (
-                " (write [[vehicles]], not [vehicles])"
-                if name == "vehicles"
-                else " (put it in square brackets, [ ... ], even for a single entry)"
+def _reach_problems(sc: Scenario) -> list[tuple[Loc, str]]:
+    """Every person stays beside the road, within PEDESTRIAN_ROADSIDE_M of its edges."""
+    right, left = sc.road_edges_m()
+    low, high = right - PEDESTRIAN_ROADSIDE_M, left + PEDESTRIAN_ROADSIDE_M
+    allowed = (
+        f"the road spans {_fmt(right)}..{_fmt(left)} m from the ego's lane centre, and a person "
+        f"may be at most {_fmt(PEDESTRIAN_ROADSIDE_M)} m beyond its edges "
+        f"({_fmt(low)}..{_fmt(high)} m)"
+    )
+    items: list[tuple[Loc, str]] = []
+    for i, p in enumerate(sc.pedestrians):
+        end = p.lateral_at(sc.duration_s)
+        if not low <= p.lateral_m <= high:
+            items.append((("pedestrians", i, "lateral_m"), f"starts too far out: {allowed}"))
+        elif not low <= end <= high:
+            message = (
+                f"walking at {_fmt(p.speed_mps)} m/s from {_fmt(p.start_s)} s, the person is "
+                f"{_fmt(end)} m to the side at the end of the run ({_fmt(sc.duration_s)} s), "
+                f"but {allowed}: walk slower, start later or shorten duration_s"
             )
-        raise self.error(key, f"expected an array, got {_describe(value)}{hint}")
+            items.append((("pedestrians", i, "speed_mps"), message))
+    return items
 
-    def fields(
-        self,
-        data: Mapping[str, Any],
-        prefix: str,
-        spec: Mapping[str, _Field],
-        after_key: Callable[[str, dict[str, Any]], None] | None = None,
-    ) -> dict[str, Any]:
-        """Read every key of one table in file order, then report missing required keys."""
-        out: dict[str, Any] = {}
-        for name, value in data.items():
-            key = _join(prefix, name)
-            if name not in spec:
-                raise self.error(key, self.unknown_key_message(name, spec, prefix))
-            out[name] = spec[name].read(value, key)
-            if after_key is not None:
-                after_key(name, out)
-        for name, f in spec.items():
-            if f.required and name not in out:
-                if name in _TABLE_HEADERS:
-                    message = f"missing required table {_TABLE_HEADERS[name]}"
-                else:
-                    message = f"missing required key '{name}'"
-                raise self.error(_join(prefix, name), message)
-        return out
 
-    @staticmethod
-    def unknown_key_message(name: str, spec: Mapping[str, _Field], prefix: str) -> str:
-        message = f"unknown key '{name}'"
-        if prefix and name in _TOP_KEYS:
-            # A top-level key written below a [table] header lands inside that table.
-            return (
-                f"{message}; '{name}' belongs at the top of the file, "
-                "above the first [table] header"
+def _rate_problems(sc: Scenario) -> list[tuple[Loc, str]]:
+    """Sensor cycles per control step and clutter poles in range stay within their limits."""
+    items: list[tuple[Loc, str]] = []
+    for name, sensor in (("radar", sc.sensors.radar), ("camera", sc.sensors.camera)):
+        cycles = sc.step_s / sensor.period_s
+        if cycles > MAX_SENSOR_CYCLES_PER_STEP:
+            least = sc.step_s / MAX_SENSOR_CYCLES_PER_STEP
+            message = (
+                f"a {name} cycle of {_fmt(sensor.period_s)} s is {cycles:.0f} cycles per "
+                f"control step (step_s = {_fmt(sc.step_s)} s), more than the "
+                f"{MAX_SENSOR_CYCLES_PER_STEP} simulated: period_s must be at least "
+                f"{_fmt(least)} s"
             )
-        close = difflib.get_close_matches(name, list(spec), n=1)
-        return f"{message}; did you mean '{close[0]}'?" if close else message
-
-    # -- tables ----------------------------------------------------------------------------
-
-    def scenario(self, data: Any) -> Scenario:
-        if not isinstance(data, dict):
-            raise self.error("", f"expected a table of settings, got {_describe(data)}")
-        self.lanes = self.lanes_of(data)
-
-        def after_key(name: str, out: dict[str, Any]) -> None:
-            if name in ("step_s", "duration_s") and "step_s" in out and "duration_s" in out:
-                self.check_step(out["step_s"], out["duration_s"], "step_s")
-
-        spec = {
-            "title": _Field(self.text, required=True),
-            "duration_s": _Field(self.positive, required=True),
-            "step_s": _Field(self.positive),
-            "seed": _Field(self.seed),
-            "preset": _Field(self.preset),
-            "road": _Field(self.road),
-            "ego": _Field(self.ego, required=True),
-            "vehicles": _Field(self.vehicles),
-            "pedestrians": _Field(self.pedestrians),
-            "sensors": _Field(lambda value, key: self.settings(SensorSettings, value, key)),
-        }
-        out = self.fields(data, "", spec, after_key)
-        if "step_s" not in out:
-            self.check_step(Scenario.step_s, out["duration_s"], "duration_s")
-        scenario = Scenario(**out, source=self.path)
-        self.check_start_positions(scenario)
-        return scenario
-
-    def lanes_of(self, data: dict[str, Any]) -> int | None:
-        """Lane count of [road] if it is valid, read ahead so lanes can be checked anywhere."""
-        if "road" not in data:
-            return RoadSpec.lanes
-        try:
-            return self.road(data["road"], "road").lanes
-        except ScenarioError:
-            return None  # reported when the walk reaches [road]
-
-    def check_step(self, step_s: float, duration_s: float, key: str) -> None:
-        if step_s > duration_s:
-            if key == "step_s":
-                message = f"must not exceed duration_s ({_fmt(duration_s)} s), got {_fmt(step_s)}"
-            else:
-                message = (
-                    f"must be at least step_s (default {_fmt(step_s)} s), got {_fmt(duration_s)}"
-                )
-            raise self.error(key, message)
-
-    def road(self, value: Any, key: str) -> RoadSpec:
-        spec = {
-            "lanes": _Field(self.road_lanes),
-            "length_m": _Field(self.positive),
-            "lane_width_m": _Field(self.positive),
-        }
-        return RoadSpec(**self.fields(self.table(value, key), key, spec))
-
-    def road_lanes(self, value: Any, key: str) -> int:
-        lanes = self.integer(value, key)
-        if lanes < 1:
-            raise self.error(key, f"the road needs at least 1 lane, got {lanes}")
-        return lanes
-
-    def ego(self, value: Any, key: str) -> EgoSpec:
-        spec = {
-            "speed_mps": _Field(self.non_negative, required=True),
-            "set_speed_mps": _Field(self.positive, required=True),
-            "lane": _Field(self.lane),
-            "length_m": _Field(self.positive),
-            "width_m": _Field(self.positive),
-        }
-        return EgoSpec(**self.fields(self.table(value, key), key, spec))
-
-    def vehicles(self, value: Any, key: str) -> tuple[VehicleSpec, ...]:
-        seen: dict[str, str] = {}  # id -> key of the vehicle that uses it
-        result = []
-        for i, item in enumerate(self.array(value, key)):
-            item_key = f"{key}[{i}]"
-            vehicle = self.vehicle(item, item_key, seen)
-            seen[vehicle.id] = item_key
-            result.append(vehicle)
-        return tuple(result)
-
-    def vehicle(self, value: Any, key: str, seen: Mapping[str, str]) -> VehicleSpec:
-        def vehicle_id(raw: Any, id_key: str) -> str:
-            vid = self.text(raw, id_key)
-            if vid == "ego":
-                raise self.error(id_key, "'ego' is reserved for the ego vehicle; choose another id")
-            if vid in seen:
-                raise self.error(
-                    id_key, f"duplicate vehicle id '{vid}' (already used by {seen[vid]})"
-                )
-            return vid
-
-        spec = {
-            "id": _Field(vehicle_id, required=True),
-            "lane": _Field(self.lane, required=True),
-            "gap_m": _Field(self.number, required=True),
-            "speed_mps": _Field(self.non_negative, required=True),
-            "speed_profile": _Field(self.speed_profile),
-            "lane_changes": _Field(self.lane_changes),
-            "length_m": _Field(self.positive),
-            "width_m": _Field(self.positive),
-        }
-        out = self.fields(self.table(value, key), key, spec)
-        out.setdefault("speed_profile", ((0.0, out["speed_mps"]),))
-        vehicle = VehicleSpec(**out)
-        self.check_lane_sequence(vehicle, key)
-        return vehicle
-
-    def pedestrians(self, value: Any, key: str) -> tuple[PedestrianSpec, ...]:
-        seen: set[str] = set()
-        result = []
-        for i, item in enumerate(self.array(value, key)):
-            item_key = f"{key}[{i}]"
-
-            def person_id(raw: Any, id_key: str) -> str:
-                pid = self.text(raw, id_key)
-                if pid == "ego" or pid in seen:
-                    raise self.error(id_key, f"duplicate or reserved pedestrian id '{pid}'")
-                return pid
-
-            spec = {
-                "id": _Field(person_id, required=True),
-                "gap_m": _Field(self.positive, required=True),
-                "lateral_m": _Field(self.number, required=True),
-                "speed_mps": _Field(self.number, required=True),
-                "start_s": _Field(self.non_negative),
-                "width_m": _Field(self.positive),
-            }
-            person = PedestrianSpec(**self.fields(self.table(item, item_key), item_key, spec))
-            seen.add(person.id)
-            result.append(person)
-        return tuple(result)
-
-    def settings(self, cls: type, value: Any, key: str) -> Any:
-        """Read a table onto the frozen settings dataclass ``cls``, field by field.
-
-        Field types map to readers (float, int, bool, str, a pair of floats, a nested
-        settings dataclass); the dataclass's own ``__post_init__`` checks ranges, and its
-        ValueError is reported under this table's key.
-        """
-        hints = typing.get_type_hints(cls)
-        spec = {f.name: _Field(self.reader_for(hints[f.name])) for f in dataclasses.fields(cls)}
-        out = self.fields(self.table(value, key), key, spec)
-        try:
-            return cls(**out)
-        except ValueError as error:
-            raise self.error(key, str(error)) from None
-
-    def reader_for(self, hint: Any) -> Callable[[Any, str], Any]:
-        if dataclasses.is_dataclass(hint):
-            return lambda value, key: self.settings(hint, value, key)
-        if hint is float:
-            return self.number
-        if hint is int:
-            return self.integer
-        if hint is bool:
-            return self.boolean
-        if hint is str:
-            return self.text
-        if typing.get_origin(hint) is tuple:
-            return self.number_pair
-        raise TypeError(f"no TOML reader for settings fields of type {hint!r}")
-
-    def boolean(self, value: Any, key: str) -> bool:
-        if not isinstance(value, bool):
-            raise self.error(key, f"expected true or false, got {_describe(value)}")
-        return value
-
-    def number_pair(self, value: Any, key: str) -> tuple[float, float]:
-        if not isinstance(value, list) or len(value) != 2:
-            raise self.error(key, f"expected a [low, high] pair of numbers, got {_describe(value)}")
-        return (self.number(value[0], f"{key}[0]"), self.number(value[1], f"{key}[1]"))
-
-    def speed_profile(self, value: Any, key: str) -> tuple[tuple[float, float], ...]:
-        points = self.array(value, key)
-        if not points:
-            raise self.error(
-                key,
-                "needs at least one [time_s, speed_mps] point (leave it out for a constant speed)",
-            )
-        result: list[tuple[float, float]] = []
-        for i, point in enumerate(points):
-            point_key = f"{key}[{i}]"
-            if not isinstance(point, list) or len(point) != 2:
-                raise self.error(
-                    point_key, f"expected a [time_s, speed_mps] pair, got {_describe(point)}"
-                )
-            t_raw, v_raw = point
-            t, v = (
-                self.number_in(t_raw, point_key, "time"),
-                self.number_in(v_raw, point_key, "speed"),
-            )
-            if t < 0.0:
-                raise self.error(point_key, f"time must not be negative, got {_fmt(t)} s")
-            if result and t <= result[-1][0]:
-                raise self.error(
-                    point_key,
-                    f"times must strictly increase: {_fmt(t)} s is not after "
-                    f"the previous point's {_fmt(result[-1][0])} s",
-                )
-            if v < 0.0:
-                raise self.error(point_key, f"speed must not be negative, got {_fmt(v)} m/s")
-            result.append((t, v))
-        return tuple(result)
-
-    def number_in(self, value: Any, key: str, what: str) -> float:
-        """A number inside a [time, speed] pair; the message names which one is wrong."""
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.error(key, f"{what} must be a number, got {_describe(value)}")
-        if not math.isfinite(value):
-            raise self.error(key, f"{what} must be a finite number, got {value!r}")
-        return float(value)
-
-    def lane_changes(self, value: Any, key: str) -> tuple[LaneChange, ...]:
-        spec = {
-            "at_s": _Field(self.non_negative, required=True),
-            "to_lane": _Field(self.lane, required=True),
-            "duration_s": _Field(self.positive, required=True),
-        }
-        result: list[LaneChange] = []
-        for i, item in enumerate(self.array(value, key)):
-            item_key = f"{key}[{i}]"
-            change = LaneChange(**self.fields(self.table(item, item_key), item_key, spec))
-            if result and change.at_s <= result[-1].at_s:
-                raise self.error(
-                    f"{item_key}.at_s",
-                    f"lane changes must be in time order: {_fmt(change.at_s)} s is not after "
-                    f"the previous lane change at {_fmt(result[-1].at_s)} s",
-                )
-            result.append(change)
-        return tuple(result)
-
-    def check_lane_sequence(self, vehicle: VehicleSpec, key: str) -> None:
-        lane = vehicle.lane
-        for i, change in enumerate(vehicle.lane_changes):
-            if change.to_lane == lane:
-                raise self.error(
-                    f"{key}.lane_changes[{i}].to_lane",
-                    f"the vehicle is already in lane {lane} at {_fmt(change.at_s)} s; "
-                    "to_lane must be a different lane",
-                )
-            lane = change.to_lane
-
-    # -- whole-scenario checks -------------------------------------------------------------
-
-    def check_start_positions(self, sc: Scenario) -> None:
-        """Every body starts on the road, and no two bodies in one lane overlap at t = 0."""
-        last_m = sc.road.length_m - ROAD_END_MARGIN_M
-        ego_front = sc.ego_start_m
-        if ego_front > last_m:
-            raise self.error(
-                "road.length_m",
-                f"the road is too short: the ego vehicle starts with its front bumper at "
-                f"{_fmt(ego_front)} m (room for the vehicles behind it), but the road is "
-                f"{_fmt(sc.road.length_m)} m long (fronts must start by {_fmt(last_m)} m)",
-            )
-        ego_body = (ego_front - sc.ego.length_m, ego_front)
-        placed: list[tuple[int, VehicleSpec, tuple[float, float]]] = []
-        for i, v in enumerate(sc.vehicles):
-            key = f"vehicles[{i}].gap_m"
-            front = sc.vehicle_start_front_m(v)
-            body = (front - v.length_m, front)
-            if front > last_m:
-                raise self.error(
-                    key,
-                    f"the vehicle starts beyond the road end: its front bumper would be at "
-                    f"{_fmt(front)} m, but the road is {_fmt(sc.road.length_m)} m long "
-                    f"(fronts must start by {_fmt(last_m)} m)",
-                )
-            if v.lane == sc.ego.lane and _overlap(body, ego_body):
-                raise self.error(
-                    key,
-                    f"overlaps the ego vehicle in lane {v.lane} at t = 0: the ego occupies "
-                    f"{_span(ego_body)} along the road, this vehicle {_span(body)}",
-                )
-            for j, other, other_body in placed:
-                if v.lane == other.lane and _overlap(body, other_body):
-                    raise self.error(
-                        key,
-                        f"overlaps vehicles[{j}] ('{other.id}') in lane {v.lane} at t = 0: "
-                        f"it occupies {_span(other_body)} along the road, "
-                        f"this vehicle {_span(body)}",
-                    )
-            placed.append((i, v, body))
+            items.append((("sensors", name, "period_s"), message))
+    radar = sc.sensors.radar
+    poles = radar.range_m / radar.clutter_spacing_m if radar.clutter_spacing_m > 0.0 else 0.0
+    if poles > MAX_CLUTTER_POLES:
+        least = radar.range_m / MAX_CLUTTER_POLES
+        message = (
+            f"one pole every {_fmt(radar.clutter_spacing_m)} m puts "
+            f"{poles:.0f} poles in the radar's "
+            f"{_fmt(radar.range_m)} m range, more than {MAX_CLUTTER_POLES}: clutter_spacing_m "
+            f"must be at least {_fmt(least)} m (or 0 for no clutter)"
+        )
+        items.append((("sensors", "radar", "clutter_spacing_m"), message))
+    return items
 
 
 def _overlap(a: tuple[float, float], b: tuple[float, float]) -> bool:
@@ -756,3 +803,74 @@ def _overlap(a: tuple[float, float], b: tuple[float, float]) -> bool:
 
 def _span(body: tuple[float, float]) -> str:
     return f"{_fmt(body[0])}..{_fmt(body[1])} m"
+
+
+def _start_problems(sc: Scenario) -> list[tuple[Loc, str]]:
+    """Every body and person starts on the road; no two bodies in one lane overlap at t = 0."""
+    last_m = sc.road.length_m - ROAD_END_MARGIN_M
+    road = f"the road is {_fmt(sc.road.length_m)} m long (fronts must start by {_fmt(last_m)} m)"
+    ego_front = sc.ego_start_m
+    if ego_front > last_m:
+        message = (
+            f"the road is too short: the ego vehicle starts with its front bumper at "
+            f"{_fmt(ego_front)} m (room for the vehicles behind it), but {road}"
+        )
+        return [(("road", "length_m"), message)]
+    items: list[tuple[Loc, str]] = []
+    ego_body = (ego_front - sc.ego.length_m, ego_front)
+    placed: list[tuple[int, VehicleSpec, tuple[float, float]]] = []
+    for i, v in enumerate(sc.vehicles):
+        key: Loc = ("vehicles", i, "gap_m")
+        front = sc.vehicle_start_front_m(v)
+        body = (front - v.length_m, front)
+        if front > last_m:
+            where = f"its front bumper would be at {_fmt(front)} m, but {road}"
+            items.append((key, f"the vehicle starts beyond the road end: {where}"))
+        elif v.lane == sc.ego.lane and _overlap(body, ego_body):
+            message = (
+                f"overlaps the ego vehicle in lane {v.lane} at t = 0: the ego occupies "
+                f"{_span(ego_body)} along the road, this vehicle {_span(body)}"
+            )
+            items.append((key, message))
+        for j, other, other_body in placed:
+            if v.lane == other.lane and _overlap(body, other_body):
+                message = (
+                    f"overlaps vehicles[{j}] ('{other.id}') in lane {v.lane} at t = 0: "
+                    f"it occupies {_span(other_body)} along the road, this vehicle {_span(body)}"
+                )
+                items.append((key, message))
+        placed.append((i, v, body))
+    for i, p in enumerate(sc.pedestrians):
+        x = ego_front + p.gap_m
+        if x > last_m:
+            where = f"the person would stand at {_fmt(x)} m along the road, but {road}"
+            items.append((("pedestrians", i, "gap_m"), f"beyond the road end: {where}"))
+    return items
+
+
+def _lone_lead_problems(sc: Scenario) -> list[tuple[Loc, str]]:
+    """A vehicle that is the only road user must not leave the road before the run ends.
+
+    SUMO removes a vehicle whose front reaches the road end; if it was the only one, the ego
+    has nothing left to follow. Its position is known from its speed profile (an upper bound:
+    SUMO may lag behind the profile, never run ahead of it).
+    """
+    if len(sc.vehicles) != 1 or sc.pedestrians:
+        return []
+    (v,) = sc.vehicles
+    start = sc.vehicle_start_front_m(v)
+    room = sc.road.length_m - start
+    if v.distance_at(sc.duration_s) <= room:
+        return []
+    low, high = 0.0, sc.duration_s  # the profile covers `room` between low and high
+    for _ in range(60):
+        mid = (low + high) / 2.0
+        low, high = (low, mid) if v.distance_at(mid) >= room else (mid, high)
+    needed = math.ceil(start + v.distance_at(sc.duration_s) + ROAD_END_MARGIN_M)
+    message = (
+        f"the road is too short for vehicles[0] ('{v.id}'), the only road user: following its "
+        f"speed profile it reaches the road end at {high:.1f} s and leaves the road, before the "
+        f"run ends at {_fmt(sc.duration_s)} s; make the road at least {needed} m long or "
+        "shorten duration_s"
+    )
+    return [(("road", "length_m"), message)]

@@ -37,13 +37,11 @@ of the same scenario with the same controller would repeat each other and share 
 from __future__ import annotations
 
 import copy
-import difflib
 import hashlib
 import itertools
 import json
 import os
 import re
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -51,31 +49,31 @@ from typing import Any
 
 import numpy as np
 
-from acc_sumo.controller import FOLLOW_LAWS
-from acc_sumo.scenario.spec import ScenarioError, _describe, _Parser, load_scenario, parse_scenario
-from acc_sumo.simulation import SENSORS
+from acc_sumo.scenario.load import parse_scenario, read_toml, validate
+from acc_sumo.scenario.spec import ScenarioError
+from acc_sumo.scenario.sweep_file import (
+    DISTRIBUTIONS,
+    KEY_SEGMENT,
+    MAX_SWEEP_RUNS,
+    Distribution,
+    SweepFile,
+    value_text,
+)
 
-__all__ = ["DISTRIBUTIONS", "RunSpec", "Sweep", "apply_override", "load_sweep"]
-
-DISTRIBUTIONS: tuple[str, ...] = ("uniform", "normal", "choice", "integers")
-"""Distributions of ``[random]``: ``uniform = [low, high]``, ``normal = [mean, std]``,
-``choice = [v1, v2, ...]``, ``integers = [low, high]`` (high exclusive)."""
+__all__ = [
+    "DISTRIBUTIONS",
+    "MAX_SWEEP_RUNS",
+    "Distribution",
+    "RunSpec",
+    "Sweep",
+    "SweepFile",
+    "apply_override",
+    "load_sweep",
+]
 
 KEY_LENGTH = 16
 """Hex characters of the sha256 kept in :attr:`RunSpec.key`."""
 
-_SWEEP_KEYS = (
-    "title",
-    "scenario",
-    "controllers",
-    "sensors",
-    "samples",
-    "seed",
-    "timeout_s",
-    "grid",
-    "random",
-)
-_SEGMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
 _INDEX = re.compile(r"\[(\d+)\]")
 
 
@@ -140,7 +138,7 @@ def _parse_path(dotted: str) -> tuple[str | int, ...]:
     """
     tokens: list[str | int] = []
     for segment in dotted.split("."):
-        match = _SEGMENT.fullmatch(segment)
+        match = KEY_SEGMENT.fullmatch(segment)
         if match is None:
             raise ValueError(
                 f"'{dotted}' is not a key path: write names joined by dots, with [i] for "
@@ -224,19 +222,35 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     Raises :class:`ScenarioError` naming the sweep file and the offending key on any problem.
     """
     p = Path(path)
-    if not p.exists():
-        raise ScenarioError(p, "", "sweep file not found")
+    spec = validate(SweepFile, read_toml(p, "sweep"), p)
+    base_path, base_data = _base(p, spec.scenario)
+    sweep = Sweep(
+        title=spec.title,
+        path=p,
+        base_path=base_path,
+        controllers=spec.controllers,
+        sensors=spec.sensors,
+        samples=spec.samples,
+        seed=spec.seed,
+        timeout_s=spec.timeout_s,
+        grid={name: tuple(copy.deepcopy(list(values))) for name, values in spec.grid.items()},
+        random={name: draw.as_dict() for name, draw in spec.random.items()},
+        runs=(),
+    )
+    return replace(sweep, runs=tuple(_expand(sweep, base_data)))
+
+
+def _base(path: Path, name: str) -> tuple[Path, dict[str, Any]]:
+    """The base scenario file and its TOML data; it must be a valid scenario itself."""
+    base_path = Path(os.path.normpath(path.parent / name))
+    if not base_path.is_file():
+        raise ScenarioError(path, "scenario", f"base scenario not found: {base_path}")
     try:
-        text = p.read_bytes().decode("utf-8")
-    except OSError as e:
-        raise ScenarioError(p, "", f"cannot read sweep file: {e.strerror or e}") from e
-    except UnicodeDecodeError as e:
-        raise ScenarioError(p, "", f"not valid TOML: the file is not UTF-8 text ({e})") from e
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(p, "", f"not valid TOML: {e}") from e
-    return _SweepReader(p).sweep(data)
+        data = read_toml(base_path, "scenario")
+        parse_scenario(data, base_path)
+    except ScenarioError as error:
+        raise ScenarioError(path, "scenario", f"the base scenario is invalid: {error}") from None
+    return base_path, data
 
 
 def _canonical_json(value: Any) -> str:
@@ -248,311 +262,94 @@ def _run_key(data: dict[str, Any], controller: str, sensors: str, timeout_s: flo
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:KEY_LENGTH]
 
 
-def _value_text(value: Any) -> str:
-    """A drawn or listed value, short enough for an error message."""
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    text = json.dumps(value, default=str)
-    return text if len(text) <= 60 else text[:57] + "..."
+def _where(sweep: Sweep, grid_index: int, sample: int) -> str:
+    return f"sample {sample}" + (f" at grid point {grid_index}" if sweep.grid else "")
 
 
-def _close(name: str, choices: Any) -> str:
-    close = difflib.get_close_matches(name, list(choices), n=1)
-    return f"; did you mean '{close[0]}'?" if close else ""
-
-
-class _SweepReader(_Parser):
-    """Reads one sweep file; every error names that file. The scalar readers (``text``,
-    ``integer``, ``number``, ``seed``) and their messages are the scenario parser's."""
-
-    def controllers(self, value: Any, key: str) -> tuple[str, ...]:
-        if not isinstance(value, list):
-            raise self.error(
-                key,
-                f'expected an array of controller names, e.g. ["lqr"], got {_describe(value)}',
-            )
-        if not value:
-            raise self.error(key, f"must name at least one of: {', '.join(FOLLOW_LAWS)}")
-        names: list[str] = []
-        for i, item in enumerate(value):
-            name = self.text(item, f"{key}[{i}]")
-            if name not in FOLLOW_LAWS:
-                raise self.error(
-                    f"{key}[{i}]",
-                    f"unknown controller '{name}'{_close(name, FOLLOW_LAWS)} "
-                    f"(choose from: {', '.join(FOLLOW_LAWS)})",
+def _expand(sweep: Sweep, base_data: dict[str, Any]) -> list[RunSpec]:
+    """Every run, each expanded scenario validated; duplicates rejected."""
+    for section, names in (("grid", sweep.grid), ("random", sweep.random)):
+        for name in names:  # can the path be followed in the base file at all?
+            try:
+                apply_override(base_data, name, None)
+            except ScenarioError as error:
+                raise ScenarioError(sweep.path, f"{section}.{name}", error.message) from None
+    draws = [_draw(sweep, sample) for sample in range(sweep.samples)]
+    seen: dict[str, tuple[int, int]] = {}
+    runs: list[RunSpec] = []
+    for grid_index, combo in enumerate(itertools.product(*sweep.grid.values())):
+        point = dict(zip(sweep.grid, combo, strict=True))
+        for sample, drawn in enumerate(draws):
+            varied = {**point, **drawn}
+            data = base_data
+            for name, value in varied.items():
+                data = apply_override(data, name, value)
+            _validate_run(sweep, data, (grid_index, sample), point, drawn)
+            text = _canonical_json(data)
+            if text in seen:
+                _duplicate(sweep, (grid_index, sample), seen[text], varied)
+            seen[text] = (grid_index, sample)
+            params = {"sample": sample, "grid_index": grid_index, **varied}
+            runs += [
+                RunSpec(
+                    key=_run_key(data, controller, sweep.sensors, sweep.timeout_s),
+                    scenario_data=copy.deepcopy(data),
+                    scenario_path=str(sweep.base_path),
+                    controller=controller,
+                    sensors=sweep.sensors,
+                    timeout_s=sweep.timeout_s,
+                    params=copy.deepcopy(params),
                 )
-            if name in names:
-                raise self.error(f"{key}[{i}]", f"controller '{name}' is listed twice")
-            names.append(name)
-        return tuple(names)
+                for controller in sweep.controllers
+            ]
+    return runs
 
-    def sensors(self, value: Any, key: str) -> str:
-        name = self.text(value, key)
-        if name not in SENSORS:
-            raise self.error(
-                key,
-                f"unknown sensors '{name}'{_close(name, SENSORS)} "
-                f"(choose one of: {', '.join(SENSORS)})",
-            )
-        return name
 
-    def samples(self, value: Any, key: str) -> int:
-        n = self.integer(value, key)
-        if n < 1:
-            raise self.error(key, f"must be at least 1, got {n}")
-        return n
+def _draw(sweep: Sweep, sample: int) -> dict[str, Any]:
+    """The random values of one sample, keys in file order, as plain Python values."""
+    rng = np.random.default_rng([sweep.seed, sample])
+    drawn: dict[str, Any] = {}
+    for name, spec in sweep.random.items():
+        ((kind, params),) = spec.items()
+        if kind == "uniform":
+            drawn[name] = float(rng.uniform(params[0], params[1]))
+        elif kind == "normal":
+            drawn[name] = float(rng.normal(params[0], params[1]))
+        elif kind == "integers":
+            drawn[name] = int(rng.integers(params[0], params[1]))
+        else:  # choice: pick an index, so tables and arrays come back unchanged
+            drawn[name] = copy.deepcopy(params[int(rng.integers(len(params)))])
+    return drawn
 
-    def timeout(self, value: Any, key: str) -> float:
-        t = self.number(value, key)
-        if t <= 0.0:
-            raise self.error(key, f"must be greater than 0, got {t:g}")
-        return t
 
-    # -- tables ----------------------------------------------------------------------------
+def _validate_run(
+    sweep: Sweep,
+    data: dict[str, Any],
+    run: tuple[int, int],
+    point: Mapping[str, Any],
+    drawn: Mapping[str, Any],
+) -> None:
+    try:
+        parse_scenario(data, sweep.base_path)
+    except ScenarioError as error:
+        key = _blame(error.key, point, drawn)
+        values = ", ".join(f"{k} = {value_text(v)}" for k, v in {**point, **drawn}.items())
+        message = f"{_where(sweep, *run)} ({values}) gives an invalid scenario: {error}"
+        raise ScenarioError(sweep.path, key, message) from None
 
-    def table(self, value: Any, key: str) -> dict[str, Any]:
-        if not isinstance(value, dict):
-            raise self.error(key, f"expected a table ([{key}]), got {_describe(value)}")
-        return value
 
-    def dotted(self, name: str, key: str) -> None:
-        try:
-            _parse_path(name)
-        except ValueError as error:
-            raise self.error(key, str(error)) from None
-
-    def grid(self, value: Any, key: str) -> dict[str, tuple[Any, ...]]:
-        out: dict[str, tuple[Any, ...]] = {}
-        for name, values in self.table(value, key).items():
-            item_key = f"{key}.{name}"
-            self.dotted(name, item_key)
-            if not isinstance(values, list):
-                raise self.error(
-                    item_key,
-                    f"expected an array of values to try, got {_describe(values)} "
-                    "(write [value], even for a single value)",
-                )
-            if not values:
-                raise self.error(item_key, "needs at least one value")
-            seen: list[str] = []
-            for i, item in enumerate(values):
-                text = json.dumps(item, sort_keys=True, default=str)
-                if text in seen:
-                    raise self.error(
-                        f"{item_key}[{i}]",
-                        f"value {_value_text(item)} is listed twice: "
-                        "the same runs would be made twice",
-                    )
-                seen.append(text)
-            out[name] = tuple(values)
-        return out
-
-    def random(self, value: Any, key: str) -> dict[str, dict[str, Any]]:
-        out: dict[str, dict[str, Any]] = {}
-        for name, spec in self.table(value, key).items():
-            item_key = f"{key}.{name}"
-            self.dotted(name, item_key)
-            out[name] = self.distribution(spec, item_key)
-        return out
-
-    def distribution(self, spec: Any, key: str) -> dict[str, Any]:
-        example = "{ uniform = [low, high] }"
-        if not isinstance(spec, dict):
-            raise self.error(
-                key,
-                f"expected a distribution such as {example}, got {_describe(spec)} "
-                "(a fixed value belongs in the base scenario or in [grid])",
-            )
-        if len(spec) != 1:
-            names = ", ".join(spec) or "none"
-            raise self.error(
-                key, f"give exactly one distribution ({', '.join(DISTRIBUTIONS)}), got {names}"
-            )
-        ((name, params),) = spec.items()
-        if name not in DISTRIBUTIONS:
-            raise self.error(
-                key,
-                f"unknown distribution '{name}'{_close(name, DISTRIBUTIONS)} "
-                f"(choose one of: {', '.join(DISTRIBUTIONS)})",
-            )
-        dkey = f"{key}.{name}"
-        if name == "choice":
-            if not isinstance(params, list):
-                raise self.error(dkey, f"expected an array of values, got {_describe(params)}")
-            if not params:
-                raise self.error(dkey, "needs at least one value to choose from")
-            return {name: list(params)}
-        if not isinstance(params, list) or len(params) != 2:
-            what = {"uniform": "[low, high]", "normal": "[mean, std]", "integers": "[low, high]"}
-            raise self.error(dkey, f"expected {what[name]}, got {_describe(params)}")
-        if name == "integers":
-            low, high = (self.integer(x, f"{dkey}[{i}]") for i, x in enumerate(params))
-        else:
-            low, high = (self.number(x, f"{dkey}[{i}]") for i, x in enumerate(params))
-        if name == "normal" and high < 0.0:
-            raise self.error(dkey, f"the standard deviation must not be negative, got {high:g}")
-        if name in ("uniform", "integers") and not low < high:
-            upper = "high (exclusive)" if name == "integers" else "high"
-            raise self.error(dkey, f"low must be below {upper}, got [{low:g}, {high:g}]")
-        return {name: [low, high]}
-
-    # -- the whole file --------------------------------------------------------------------
-
-    def sweep(self, data: dict[str, Any]) -> Sweep:
-        spec = {
-            "title": self.text,
-            "scenario": self.text,
-            "controllers": self.controllers,
-            "sensors": self.sensors,
-            "samples": self.samples,
-            "seed": self.seed,
-            "timeout_s": self.timeout,
-            "grid": self.grid,
-            "random": self.random,
-        }
-        out: dict[str, Any] = {}
-        for name, value in data.items():
-            if name not in spec:
-                raise self.error(name, f"unknown key '{name}'{_close(name, _SWEEP_KEYS)}")
-            out[name] = spec[name](value, name)
-        for name in ("title", "scenario", "controllers"):
-            if name not in out:
-                raise self.error(name, f"missing required key '{name}'")
-        grid: dict[str, tuple[Any, ...]] = out.get("grid", {})
-        random: dict[str, dict[str, Any]] = out.get("random", {})
-        samples: int = out.get("samples", 1)
-        for name in random:
-            if name in grid:
-                raise self.error(
-                    f"random.{name}", f"'{name}' is already varied in [grid]; vary it in one table"
-                )
-        if samples > 1 and not random:
-            raise self.error(
-                "samples",
-                f"samples = {samples} but there is no [random] table: every sample would be "
-                "the same run (add [random] draws, or leave samples out)",
-            )
-        base_path, base_data = self.base(out["scenario"])
-        sweep = Sweep(
-            title=out["title"],
-            path=self.path,
-            base_path=base_path,
-            controllers=out["controllers"],
-            sensors=out.get("sensors", "fusion"),
-            samples=samples,
-            seed=out.get("seed", 0),
-            timeout_s=out.get("timeout_s"),
-            grid=grid,
-            random=random,
-            runs=(),
-        )
-        return replace(sweep, runs=tuple(self.expand(sweep, base_data)))
-
-    def base(self, name: str) -> tuple[Path, dict[str, Any]]:
-        base_path = Path(os.path.normpath(self.path.parent / name))
-        if not base_path.is_file():
-            raise self.error("scenario", f"base scenario not found: {base_path}")
-        try:
-            load_scenario(base_path)
-        except ScenarioError as error:
-            raise self.error("scenario", f"the base scenario is invalid: {error}") from None
-        with base_path.open("rb") as f:
-            return base_path, tomllib.load(f)
-
-    def expand(self, sweep: Sweep, base_data: dict[str, Any]) -> list[RunSpec]:
-        """Every run, each expanded scenario validated; duplicates rejected."""
-        for section, names in (("grid", sweep.grid), ("random", sweep.random)):
-            for name in names:  # can the path be followed in the base file at all?
-                try:
-                    apply_override(base_data, name, None)
-                except ScenarioError as error:
-                    raise self.error(f"{section}.{name}", error.message) from None
-        draws = [self.draw(sweep, sample) for sample in range(sweep.samples)]
-        combos = list(itertools.product(*sweep.grid.values()))
-        seen: dict[str, tuple[int, int]] = {}
-        runs: list[RunSpec] = []
-        for grid_index, combo in enumerate(combos):
-            point = dict(zip(sweep.grid, combo, strict=True))
-            for sample, drawn in enumerate(draws):
-                varied = {**point, **drawn}
-                data = base_data
-                for name, value in varied.items():
-                    data = apply_override(data, name, value)
-                self.validate(sweep, data, sample, grid_index, point, drawn)
-                text = _canonical_json(data)
-                if text in seen:
-                    self.duplicate(sweep, (grid_index, sample), seen[text], varied)
-                seen[text] = (grid_index, sample)
-                params = {"sample": sample, "grid_index": grid_index, **varied}
-                for controller in sweep.controllers:
-                    runs.append(
-                        RunSpec(
-                            key=_run_key(data, controller, sweep.sensors, sweep.timeout_s),
-                            scenario_data=copy.deepcopy(data),
-                            scenario_path=str(sweep.base_path),
-                            controller=controller,
-                            sensors=sweep.sensors,
-                            timeout_s=sweep.timeout_s,
-                            params=copy.deepcopy(params),
-                        )
-                    )
-        return runs
-
-    @staticmethod
-    def draw(sweep: Sweep, sample: int) -> dict[str, Any]:
-        """The random values of one sample, keys in file order, as plain Python values."""
-        rng = np.random.default_rng([sweep.seed, sample])
-        drawn: dict[str, Any] = {}
-        for name, spec in sweep.random.items():
-            ((kind, params),) = spec.items()
-            if kind == "uniform":
-                drawn[name] = float(rng.uniform(params[0], params[1]))
-            elif kind == "normal":
-                drawn[name] = float(rng.normal(params[0], params[1]))
-            elif kind == "integers":
-                drawn[name] = int(rng.integers(params[0], params[1]))
-            else:  # choice: pick an index, so tables and arrays come back unchanged
-                drawn[name] = copy.deepcopy(params[int(rng.integers(len(params)))])
-        return drawn
-
-    def validate(
-        self,
-        sweep: Sweep,
-        data: dict[str, Any],
-        sample: int,
-        grid_index: int,
-        point: Mapping[str, Any],
-        drawn: Mapping[str, Any],
-    ) -> None:
-        try:
-            parse_scenario(data, sweep.base_path)
-        except ScenarioError as error:
-            key = _blame(error.key, point, drawn)
-            where = f"sample {sample}" + (f" at grid point {grid_index}" if sweep.grid else "")
-            values = ", ".join(f"{k} = {_value_text(v)}" for k, v in {**point, **drawn}.items())
-            raise self.error(
-                key, f"{where} ({values}) gives an invalid scenario: {error}"
-            ) from None
-
-    def duplicate(
-        self,
-        sweep: Sweep,
-        run: tuple[int, int],
-        first: tuple[int, int],
-        varied: Mapping[str, Any],
-    ) -> None:
-        def where(grid_index: int, sample: int) -> str:
-            return f"sample {sample}" + (f" at grid point {grid_index}" if sweep.grid else "")
-
-        values = ", ".join(f"{k} = {_value_text(v)}" for k, v in varied.items())
-        key = "samples" if run[0] == first[0] else "grid"
-        raise self.error(
-            key,
-            f"{where(*run)} ({values}) gives the same scenario as {where(*first)}: runs are "
-            'deterministic, so it would repeat that run (draw more keys, e.g. "seed", '
-            "widen the choices, or lower samples)",
-        )
+def _duplicate(
+    sweep: Sweep, run: tuple[int, int], first: tuple[int, int], varied: Mapping[str, Any]
+) -> None:
+    values = ", ".join(f"{k} = {value_text(v)}" for k, v in varied.items())
+    key = "samples" if run[0] == first[0] else "grid"
+    raise ScenarioError(
+        sweep.path,
+        key,
+        f"{_where(sweep, *run)} ({values}) gives the same scenario as {_where(sweep, *first)}: "
+        'runs are deterministic, so it would repeat that run (draw more keys, e.g. "seed", '
+        "widen the choices, or lower samples)",
+    )
 
 
 def _blame(error_key: str, point: Mapping[str, Any], drawn: Mapping[str, Any]) -> str:

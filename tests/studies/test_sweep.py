@@ -395,6 +395,12 @@ BAD = [
         "samples",
         "gives the same scenario as sample",
     ),
+    (
+        "too-many-runs",
+        HEAD + 'samples = 6000\n[random]\n"seed" = { integers = [1, 100000] }\n',
+        "samples",
+        "expands to 12000 runs",
+    ),
     ("missing-base", HEAD.replace("base.toml", "nope.toml"), "scenario", "not found"),
     ("not-toml", "title = \n", "", "not valid TOML"),
 ]
@@ -428,6 +434,11 @@ def test_an_invalid_base_scenario_reports_its_own_error(tmp_path):
         load_sweep(path)
     assert info.value.key == "scenario"
     assert "base.toml: duration_s: must be greater than 0" in info.value.message
+
+
+def test_a_sweep_and_base_with_a_byte_order_mark_load(tmp_path):
+    path = write(tmp_path, "\ufeff" + SWEEP, base="\ufeff" + BASE)
+    assert len(load_sweep(path).runs) == 2 * 3 * 3 * 2
 
 
 def test_a_missing_sweep_file(tmp_path):
