@@ -16,10 +16,11 @@ import tempfile
 from pathlib import Path
 
 from acc_sumo.scenario import RoadSpec
+from acc_sumo.scenario.spec import MAX_SPEED_MPS
 
 EDGE_ID = "road"
 """SUMO id of the single edge of the straight road."""
-LANE_SPEED_LIMIT_MPS = 70.0
+LANE_SPEED_LIMIT_MPS = MAX_SPEED_MPS
 """Lane speed limit: high enough never to bind (the paper's Fig. 8 host reaches 38 m/s);
 speeds come from the ego plant and the traffic vehicles' profiles."""
 NETWORK_FORMAT_VERSION = "1"

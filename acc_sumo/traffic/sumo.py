@@ -29,11 +29,12 @@ from xml.sax.saxutils import quoteattr
 import libsumo
 
 from acc_sumo.scenario import Scenario, VehicleSpec
+from acc_sumo.scenario import spec as scenario_spec
 from acc_sumo.signals import TrafficTruth, VehicleTruth
 from acc_sumo.traffic.road import EDGE_ID, build_network
 
-EGO_ID = "ego"
-"""SUMO id of the host vehicle."""
+EGO_ID = scenario_spec.EGO_ID
+"""SUMO id of the host vehicle (defined with the scenario rules, which reserve it)."""
 LATERAL_RESOLUTION_M = 0.4
 """Sublane width of SUMO's sublane model: lane changes move vehicles laterally over time."""
 TRAFFIC_ACCEL_MPS2 = 4.0
@@ -43,7 +44,7 @@ TRAFFIC_DECEL_MPS2 = 6.0
 profile asks (:func:`vehicle_decel_mps2`), so a scenario gets the braking it scripts."""
 TRAFFIC_EMERGENCY_DECEL_MPS2 = 9.0
 """Traffic vehicles' emergency deceleration (SUMO ``emergencyDecel``), at least their decel."""
-TRAFFIC_MAX_DECEL_MPS2 = 10.0
+TRAFFIC_MAX_DECEL_MPS2 = scenario_spec.MAX_PROFILE_DECEL_MPS2
 """The physical limit of a scripted deceleration: about 1 g, what tyres give on dry asphalt.
 A speed profile asking for more is refused when the scenario is loaded."""
 
@@ -71,6 +72,9 @@ LANE_CHANGE_LATERAL_ACCEL_MPS2 = 10.0
 LANE_CHANGE_OVERLAP_SAMPLES = 20
 """Instants at which a starting lane change is checked for overlapping bodies."""
 
+_MAX_SPEED = repr(scenario_spec.MAX_SPEED_MPS)
+"""Every vehicle type's ``maxSpeed``: the top speed a scenario may ask for."""
+
 PEDESTRIAN_DEPTH_M = 0.3
 """Front-to-back depth of a person's body, their ``length_m``."""
 
@@ -83,7 +87,7 @@ def _routes_xml(scenario: Scenario) -> str:
     lines = [
         "<routes>",
         f'  <vType id="ego_type" length="{ego.length_m!r}" width="{ego.width_m!r}" '
-        'minGap="0" accel="20" decel="20" emergencyDecel="20" sigma="0" maxSpeed="70" '
+        f'minGap="0" accel="20" decel="20" emergencyDecel="20" sigma="0" maxSpeed="{_MAX_SPEED}" '
         'latAlignment="center" color="1,0,0"/>',
     ]
     for vehicle in scenario.vehicles:
@@ -93,7 +97,7 @@ def _routes_xml(scenario: Scenario) -> str:
             f'  <vType id={quoteattr("type_" + vehicle.id)} length="{vehicle.length_m!r}" '
             f'width="{vehicle.width_m!r}" accel="{TRAFFIC_ACCEL_MPS2}" '
             f'decel="{decel!r}" emergencyDecel="{emergency!r}" '
-            f'sigma="0" maxSpeed="70" latAlignment="center" '
+            f'sigma="0" maxSpeed="{_MAX_SPEED}" latAlignment="center" '
             f'lcAccelLat="{LANE_CHANGE_LATERAL_ACCEL_MPS2}"/>'
         )
     lines.append(f'  <route id="main" edges="{EDGE_ID}"/>')

@@ -188,7 +188,7 @@ def test_top_speed_is_the_adapters() -> None:
     assert LANE_SPEED_LIMIT_MPS == MAX_SPEED_MPS
     scenario = load_scenario_text(MINIMAL + VEH)
     max_speeds = set(re.findall(r'maxSpeed="([^"]+)"', _routes_xml(scenario)))
-    assert max_speeds == {f"{MAX_SPEED_MPS:g}"}
+    assert {float(s) for s in max_speeds} == {MAX_SPEED_MPS}
 
 
 def test_speed_at_the_limit_loads(tmp_path: Path) -> None:
