@@ -598,6 +598,29 @@ def _whole_substeps(step_s: float) -> float:
 
 
 @file_model
+class Criteria:
+    """Pass criteria of a maneuver (``[criteria]``), judged by ``acc-sumo check`` on the run's
+    metrics; a criterion left out is not judged."""
+
+    protocol: Text
+    """The public protocol and test the maneuver follows, e.g. "Euro NCAP AEB C2C, CCRs"."""
+    no_collision: Annotated[bool, Strict()] = True
+    """The ego must not touch any road user (``collision``)."""
+    min_gap_m: Annotated[float, Strict(), Field(ge=0)] | None = absent()
+    """Smallest allowed gap to the true in-path target (m, ``min_gap_m``)."""
+    min_ttc_s: Annotated[float, Strict(), Field(ge=0)] | None = absent()
+    """Smallest allowed time to collision (s, ``min_ttc_s``)."""
+    final_speed_mps: LowHigh | None = absent()
+    """[low, high] band of the ego's final speed (m/s, ``final_speed_mps``)."""
+    min_accel_mps2: Number | None = absent()
+    """Hardest allowed deceleration, a negative number (m/s^2, ``max_decel_mps2``)."""
+    max_accel_mps2: Number | None = absent()
+    """Largest allowed acceleration (m/s^2, ``max_accel_mps2``)."""
+    max_abs_jerk_mps3: Annotated[float, Strict(), Field(gt=0)] | None = absent()
+    """Largest allowed |jerk| of the ego (m/s^3, ``max_abs_jerk_mps3``)."""
+
+
+@file_model
 class Scenario:
     """One validated test scenario: road, ego vehicle and scripted traffic."""
 
@@ -627,6 +650,8 @@ class Scenario:
     """People crossing the road."""
     sensors: Sensors = Field(default_factory=SensorSettings)
     """Radar, camera and weather settings (``[sensors]``; the default profile if absent)."""
+    criteria: Criteria | None = absent()
+    """Pass criteria of a maneuver (``[criteria]``, for ``acc-sumo check``); None if absent."""
     source: SkipJsonSchema[Path | None] = None
     """File the scenario was loaded from, None if built in code (not a key of the file)."""
 
