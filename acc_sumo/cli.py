@@ -166,6 +166,28 @@ def _command_fusion_figure(args: argparse.Namespace) -> int:
     return 0
 
 
+def _controller_list(text: str) -> list[str]:
+    """``--controllers a,b,c``, each a known follow law."""
+    controllers = [c.strip() for c in text.split(",") if c.strip()]
+    unknown = sorted(set(controllers) - set(FOLLOW_LAWS))
+    if unknown or not controllers:
+        raise UserInputError(
+            f"--controllers: unknown {', '.join(unknown) or '(none given)'}; "
+            f"choose from {', '.join(sorted(FOLLOW_LAWS))}"
+        )
+    return controllers
+
+
+def _command_check(args: argparse.Namespace) -> int:
+    from acc_sumo.studies.check import check_main
+    from acc_sumo.studies.progress import ProgressBar
+
+    controllers = _controller_list(args.controllers)
+    out = _prepare_out_dir(Path(args.out))
+    progress = None if args.quiet else ProgressBar("check")
+    return check_main(Path(args.suite), controllers, out, args.sensors, args.workers, progress)
+
+
 def _command_schema(args: argparse.Namespace) -> int:
     from acc_sumo.scenario.schema import write_schemas
 
@@ -459,6 +481,41 @@ def _add_summarize_parser(commands: argparse._SubParsersAction) -> None:
     summarize.set_defaults(handler=_command_summarize)
 
 
+def _add_check_parser(commands: argparse._SubParsersAction) -> None:
+    check = commands.add_parser(
+        "check",
+        help="run the maneuver suite (public protocols) and print a pass/fail table",
+        description="Run every maneuver of a suite folder (scenario files with a [criteria] "
+        "table: openpilot's longitudinal maneuvers, Euro NCAP car-to-car rear and assisted "
+        "driving tests) with each controller on the local process pool, judge each criterion, "
+        "print a pass/fail table (a row per maneuver, a column per controller, the failing "
+        "criterion and its value in the cell), write DIR/check.md and DIR/check.csv. Exit code "
+        "1 if any case fails.",
+    )
+    check.add_argument(
+        "suite",
+        nargs="?",
+        default="scenarios/maneuvers",
+        help="folder of maneuver files (default: %(default)s)",
+    )
+    check.add_argument(
+        "--controllers",
+        default="lqr,constant,dynamic",
+        help="comma-separated controllers (default: %(default)s)",
+    )
+    check.add_argument(
+        "--sensors", choices=SENSORS, default="fusion", help="perception (default: %(default)s)"
+    )
+    check.add_argument(
+        "--workers", type=_positive_int, default=None, help="worker processes (default: cores)"
+    )
+    check.add_argument(
+        "--out", metavar="DIR", default="results/check", help="output folder (default: %(default)s)"
+    )
+    check.add_argument("--quiet", action="store_true", help="no progress bar")
+    check.set_defaults(handler=_command_check)
+
+
 def _add_schema_parser(commands: argparse._SubParsersAction) -> None:
     schema = commands.add_parser(
         "schema",
@@ -500,6 +557,7 @@ def build_parser() -> argparse.ArgumentParser:
         _add_paper_parser,
         _add_batch_parser,
         _add_summarize_parser,
+        _add_check_parser,
         _add_schema_parser,
     ):
         add(commands)
