@@ -22,10 +22,11 @@ import pandas as pd
 from acc_sumo.controller import PRESETS, FollowLawOptions, UpperController, make_controller
 from acc_sumo.controller.presets import Weights
 from acc_sumo.metrics import RunContext, run_metrics, sensing_metrics
+from acc_sumo.safety import AebParams, AuthorityParams, SafetyLayer
 from acc_sumo.scenario import Scenario
 from acc_sumo.sensors import PERCEPTIONS, Perception, make_perception
 from acc_sumo.sensors.ideal import InPathParams, in_path_vehicle
-from acc_sumo.signals import HostState, Observation, Timing, TrafficTruth
+from acc_sumo.signals import HostState, Observation, Timing, TrafficTruth, VehicleTruth
 from acc_sumo.traffic.sumo import SumoTraffic
 from acc_sumo.vehicle.lower_controller import LowerController
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
@@ -64,6 +65,11 @@ class SimulationSettings:
     """Where built road networks are cached (default: ``~/.cache/acc-sumo/networks``)."""
     timeout_s: float | None = None
     """Wall-clock limit of one run; beyond it the run stops with :class:`RunTimeout`."""
+    authority: str | None = None
+    """Authority profile (``--authority``: ``paper`` or ``production``); ``None``: the
+    scenario's ``[safety] authority``, else the preset's (``paper``)."""
+    aeb: bool | None = None
+    """AEB layer on or off (``--aeb``); ``None``: the scenario's ``[safety] aeb``."""
 
     def __post_init__(self) -> None:
         if self.sensors not in SENSORS:
@@ -113,6 +119,16 @@ def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> U
     return make_controller(settings.controller, preset, options, acc)
 
 
+def make_safety_layer(scenario: Scenario, settings: SimulationSettings) -> SafetyLayer:
+    """The authority profile (``--authority`` > ``[safety] authority`` > the preset's) and the
+    AEB (``--aeb`` or ``[safety] aeb``) of a run."""
+    preset = PRESETS[scenario.preset]
+    profile = settings.authority or scenario.safety.authority or preset.authority
+    aeb = settings.aeb if settings.aeb is not None else scenario.safety.aeb
+    authority = AuthorityParams(profile=profile, paper_bounds_mps2=preset.mpc.u_bounds_mps2)
+    return SafetyLayer(authority, AebParams() if aeb else None, settings.timing(scenario))
+
+
 class ClosedLoop:
     """The blocks of Fig. 1 for one run, and the trace they write."""
 
@@ -125,26 +141,33 @@ class ClosedLoop:
         self.upper = make_upper_controller(scenario, settings)
         self.lower = LowerController(settings.vehicle, settings.lower, settings.actuators, timing)
         self.plant = ElectricVehiclePlant(settings.vehicle, settings.actuators, timing)
-        self.recorder = TraceRecorder(timing, InPathParams(ego_width_m=scenario.ego.width_m))
+        self.safety = make_safety_layer(scenario, settings)
+        self.in_path = InPathParams(ego_width_m=scenario.ego.width_m)
+        self.recorder = TraceRecorder(timing)
 
     def reset(self) -> PlantState:
         """Every block back to its start; the ego at its scenario position and speed."""
         self.perception.reset()
         self.upper.reset()
+        self.safety.reset()
         self.lower.reset()
         ego = self.plant.reset(self.scenario.ego_start_m, self.scenario.ego.speed_mps)
         self.recorder.reset(ego.a_mps2)
         return ego
 
     def step(self, truth: TrafficTruth, ego: PlantState) -> tuple[ActuatorCommand, dict]:
-        """One control step in the order of Fig. 1: truth -> perception -> upper -> lower."""
+        """One control step in the order of Fig. 1: truth -> perception -> upper controller ->
+        safety layer (authority, AEB) -> lower controller."""
         host = HostState(x_m=ego.x_m, v_mps=ego.v_mps, a_mps2=ego.a_mps2)
+        nearest = in_path_vehicle(truth, self.in_path)
         target = self.perception.observe(truth, host)
         set_speed = self.scenario.ego.set_speed_mps
         observation = Observation(truth.t_s, host.v_mps, host.a_mps2, set_speed, target)
-        a_des = self.upper.step(observation)
+        a_demand = self.upper.step(observation)
+        a_des = self.safety.command(truth.t_s, host, a_demand, nearest)
         command = self.lower.step(a_des, host.v_mps, host.a_mps2)
-        row = self.recorder.record(truth, ego, a_des, command, self.upper, self.perception)
+        blocks = (self.upper, self.safety, self.perception)
+        row = self.recorder.record(truth, ego, nearest, (a_demand, a_des), command, blocks)
         return command, row
 
     def run(self, traffic: SumoTraffic, progress: Callable[[float], None] | None) -> str:
@@ -185,6 +208,7 @@ class ClosedLoop:
             **sensing_metrics(trace),
             **{f"dropped_{reason}": n for reason, n in self.perception.counts().items()},
             **self.upper.counts(),
+            **self.safety.counts(),
             "ended_by": ended_by,
             "controller": settings.controller,
             "sensors": settings.sensors,
@@ -225,9 +249,8 @@ class _Deadline:
 class TraceRecorder:
     """The tidy trace: one row per control step, columns named by signal and unit."""
 
-    def __init__(self, timing: Timing, in_path: InPathParams) -> None:
+    def __init__(self, timing: Timing) -> None:
         self.timing = timing
-        self.in_path = in_path
         self.reset(0.0)
 
     def reset(self, a_start_mps2: float) -> None:
@@ -241,13 +264,15 @@ class TraceRecorder:
         self,
         truth: TrafficTruth,
         ego: PlantState,
-        a_des: float,
+        target: VehicleTruth | None,
+        demand_and_command: tuple[float, float],
         command: ActuatorCommand,
-        upper: UpperController,
-        perception: Perception,
+        blocks: tuple[UpperController, SafetyLayer, Perception],
     ) -> dict:
-        """Append and return the row at ``truth.t_s``: true world, controller, commands."""
-        target = in_path_vehicle(truth, self.in_path)
+        """Append and return the row at ``truth.t_s``: true world (``target``: the true in-path
+        road user), the upper controller's demand and the command passed on, actuators."""
+        upper, safety, perception = blocks
+        a_demand, a_des = demand_and_command
         gap = target.gap_m if target is not None else math.nan
         row = {
             "t_s": truth.t_s,
@@ -256,6 +281,7 @@ class TraceRecorder:
             "v_ego_mps": ego.v_mps,
             "a_ego_mps2": ego.a_mps2,
             "jerk_mps3": (ego.a_mps2 - self._a_previous) / self.timing.step_s,
+            "a_demand_mps2": a_demand,
             "a_des_mps2": a_des,
             "target_id": target.id if target is not None else "",
             "gap_m": gap,
@@ -263,6 +289,7 @@ class TraceRecorder:
             "a_lead_mps2": target.a_mps2 if target is not None else math.nan,
             "lateral_lead_m": target.lateral_m if target is not None else math.nan,
             **upper.log(),
+            **safety.log(),
             "torque_nm": command.torque_nm,
             "torque_actual_nm": ego.torque_nm,
             "brake_pressure": command.brake_pressure_kpa,

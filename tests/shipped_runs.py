@@ -9,8 +9,11 @@ from acc_sumo.simulation import RunResult, SimulationSettings, run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
-SHIPPED = sorted(p for p in SCENARIOS.glob("*/*.toml") if p.parent.name != "sweeps")
-"""Every shipped scenario file (sweep files live in ``scenarios/sweeps/``)."""
+SHIPPED = sorted(
+    p for p in SCENARIOS.glob("*/*.toml") if p.parent.name not in ("sweeps", "maneuvers")
+)
+"""Every shipped scenario file but the sweeps (``scenarios/sweeps/``) and the maneuver suite
+(``scenarios/maneuvers/``, judged by ``acc-sumo check`` against its own criteria)."""
 
 _runs: dict[tuple[str, str, str], RunResult] = {}
 

@@ -3,7 +3,7 @@ to SUMO, and no function grows past about 60 lines (issue 9).
 
 Units are the top-level modules and packages of ``acc_sumo``. The leaves (``signals``,
 ``checks``, ``kinematics``) import nothing of ours; the blocks (``sensors``, ``controller``,
-``vehicle``) import only the leaves and themselves; ``scenario`` is the configuration of the blocks
+``vehicle``, ``safety``) import only the leaves and themselves; ``scenario`` is the configuration of the blocks
 (it may import their parameter types); ``traffic`` reads the scenario; ``metrics`` and ``figures``
 read the blocks' parameter types; ``simulation`` assembles the loop; ``studies`` are its clients;
 ``cli`` may import anything. Every import counts, also those inside functions.
@@ -18,7 +18,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "acc_sumo"
 LEAVES = {"signals", "checks", "kinematics"}
-BLOCKS = {"sensors", "controller", "vehicle"}
+BLOCKS = {"sensors", "controller", "vehicle", "safety"}
 ALLOWED: dict[str, set[str]] = {
     **{leaf: set() for leaf in LEAVES},
     **{block: LEAVES for block in BLOCKS},

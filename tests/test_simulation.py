@@ -50,7 +50,7 @@ def test_cut_in_cruises_then_settles_behind_the_cut_in_car():
 
 def test_lqr_a_des_on_the_trace_is_minus_k_x():
     trace = shipped_run("cut_in/paper_fig7.toml").trace
-    follow = trace[trace["mode"] == "follow"]
+    follow = trace[(trace["mode"] == "follow") & (trace["mode_transfer"] == 0)]
     x = follow[["dd_m", "dv_mps", "a_ego_mps2"]].to_numpy()
     expected = -x @ lqr_gain(LqrParams(), FollowingModelParams())
     np.testing.assert_allclose(follow["a_des_mps2"], expected, atol=1e-9)

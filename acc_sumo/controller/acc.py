@@ -30,6 +30,13 @@ class AccParams:
     """The host counts as standing below this speed."""
     standstill_release_mps: float = 0.5
     """The target counts as pulling away above this speed."""
+    transfer_jerk_mps3: float = math.inf  # TEMP-BUMPLESS: 10.0 once the golden are regenerated
+    """Bumpless transfer (not in the paper): across a CC/FC mode switch ``a_des`` moves from
+    the last command toward the new mode's law by at most this rate, until the two meet; then
+    the law acts unchanged. 10 m/s^3 (0.5 m/s^2 per 50 ms step) is twice ISO 15622's
+    low-speed limit on automatic jerk (5 m/s^3): a switch is often safety-relevant (a cut-in),
+    so the jerk is bounded but not held to comfort. Inside follow mode the paper's laws act
+    unchanged; the MPCs see the applied command as ``u(k-1)``."""
     limit_to_set_speed: bool = False
     """``False`` reproduces the paper (FC may exceed the set speed, Fig. 8 reaches 35-38 m/s);
     ``True`` is production behaviour: in FC ``a_des = min(a_follow, a_cruise)``."""
@@ -69,6 +76,8 @@ class AccController:
         self._standstill = False
         self._moving = False  # a run that starts at rest starts as if the driver resumed
         self._log: dict[str, float | str] = {}
+        self._mode = self.modes.mode
+        self._transferring = False
 
     def step(self, observation: Observation) -> float:
         """One control step: mode, then the law of that mode."""
@@ -114,8 +123,24 @@ class AccController:
                 "dd_m": math.nan,
                 "dv_mps": math.nan,
             }
+        a_des = self._bumpless(mode, a_des)
+        self._log["mode_transfer"] = int(self._transferring)
         self.a_des_previous_mps2 = a_des
         return a_des
+
+    def _bumpless(self, mode: str, a_law: float) -> float:
+        """Rate-limit the command from the previous one after a mode switch until it meets the
+        new mode's law (:attr:`AccParams.transfer_jerk_mps3`)."""
+        if mode != self._mode:
+            self._mode, self._transferring = mode, True
+        if not self._transferring:
+            return a_law
+        max_step = self.params.transfer_jerk_mps3 * self.timing.step_s
+        change = a_law - self.a_des_previous_mps2
+        if abs(change) <= max_step:
+            self._transferring = False
+            return a_law
+        return self.a_des_previous_mps2 + math.copysign(max_step, change)
 
     def _holding_at_standstill(self, v_ego_mps: float, v_lead_mps: float) -> bool:
         """Standstill hold: engaged when stopped behind a standing target, kept until it moves."""

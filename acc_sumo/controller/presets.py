@@ -34,6 +34,9 @@ class ControllerPreset:
     model: FollowingModelParams = field(default_factory=FollowingModelParams)
     """The one home of ``tau1, tau2, l`` (Eq. 2) and ``K_L, T_L`` (Eq. 9): the ACC's spacing,
     the LQR and the MPC all read it (identical in both presets)."""
+    authority: str = "paper"
+    """Authority profile between upper and lower controller (``acc_sumo.safety``): ``paper``
+    passes the demand on unchanged, the paper's limits living inside its controllers (Eq. 20)."""
     acc: AccParams = field(default_factory=AccParams)
     """Cruise law, mode switch and standstill hold (identical in both presets)."""
     lqr: LqrParams = field(default_factory=LqrParams)

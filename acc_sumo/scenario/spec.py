@@ -68,6 +68,7 @@ from pydantic import (
 from pydantic.json_schema import SkipJsonSchema
 
 from acc_sumo.controller.presets import PRESET_NAMES
+from acc_sumo.safety.authority import AUTHORITY_PROFILES
 from acc_sumo.sensors.settings import (
     WEATHER_FACTORS,
     CameraSettings,
@@ -598,6 +599,20 @@ def _whole_substeps(step_s: float) -> float:
 
 
 @file_model
+class SafetySpec:
+    """Production behaviour of the run (``[safety]``; not in the paper, off by default)."""
+
+    authority: Annotated[Literal[AUTHORITY_PROFILES], Say(noun="authority profile")] | None = (
+        absent()
+    )
+    """Authority profile between upper and lower controller: ``paper`` (pass the demand on,
+    count it against Eq. 20) or ``production`` (ISO 15622-style limits); default: the
+    preset's (``paper``)."""
+    aeb: Annotated[bool, Strict()] = False
+    """Add the staged AEB layer (FCW, partial and full braking by time to collision)."""
+
+
+@file_model
 class Criteria:
     """Pass criteria of a maneuver (``[criteria]``), judged by ``acc-sumo check`` on the run's
     metrics; a criterion left out is not judged."""
@@ -650,6 +665,8 @@ class Scenario:
     """People crossing the road."""
     sensors: Sensors = Field(default_factory=SensorSettings)
     """Radar, camera and weather settings (``[sensors]``; the default profile if absent)."""
+    safety: SafetySpec = Field(default_factory=SafetySpec)
+    """Authority profile and AEB (``[safety]``)."""
     criteria: Criteria | None = absent()
     """Pass criteria of a maneuver (``[criteria]``, for ``acc-sumo check``); None if absent."""
     source: SkipJsonSchema[Path | None] = None

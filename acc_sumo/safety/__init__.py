@@ -1,0 +1,21 @@
+"""Between the upper and the lower controller: command authority, takeover requests and AEB.
+
+Not in the paper. The paper presets keep the paper's limits inside its controllers (Eq. 20 as
+soft constraints of the MPC): their authority profile ``paper`` passes the demand on unchanged
+and only counts it against Eq. 20's bounds. The ``production`` profile applies ISO 15622-style
+limits; the AEB layer is an option of its own.
+"""
+
+from acc_sumo.safety.aeb import AebParams, AebStage, EmergencyBraking
+from acc_sumo.safety.authority import AUTHORITY_PROFILES, Authority, AuthorityParams
+from acc_sumo.safety.layer import SafetyLayer
+
+__all__ = [
+    "AUTHORITY_PROFILES",
+    "AebParams",
+    "AebStage",
+    "Authority",
+    "AuthorityParams",
+    "EmergencyBraking",
+    "SafetyLayer",
+]

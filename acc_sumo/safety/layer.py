@@ -1,0 +1,43 @@
+"""The safety layer of one run: the authority profile, then the optional AEB."""
+
+from __future__ import annotations
+
+from acc_sumo.safety.aeb import AebParams, EmergencyBraking
+from acc_sumo.safety.authority import Authority, AuthorityParams
+from acc_sumo.signals import HostState, Timing, VehicleTruth
+
+
+class SafetyLayer:
+    """``command(t, host, demand, nearest)``: the upper controller's demand -> the command the
+    lower controller gets (authority limits, then the AEB's braking when lower)."""
+
+    def __init__(
+        self, authority: AuthorityParams, aeb: AebParams | None, timing: Timing
+    ) -> None:
+        self.authority = Authority(authority, timing)
+        self.aeb = EmergencyBraking(aeb) if aeb is not None else None
+
+    def reset(self) -> None:
+        self.authority.reset()
+        if self.aeb is not None:
+            self.aeb.reset()
+
+    def command(
+        self, t_s: float, host: HostState, demand_mps2: float, nearest: VehicleTruth | None
+    ) -> float:
+        """``nearest``: the road user nearest ahead in the ego's corridor (the AEB's input)."""
+        command = self.authority.command(t_s, demand_mps2, host.v_mps)
+        if self.aeb is None:
+            return command
+        gap = nearest.gap_m if nearest is not None else float("inf")
+        closing = host.v_mps - nearest.v_mps if nearest is not None else 0.0
+        return self.aeb.command(t_s, command, gap, closing, host.v_mps)
+
+    def log(self) -> dict[str, int]:
+        aeb = self.aeb.log() if self.aeb is not None else {"aeb_stage": 0}
+        return {**self.authority.log(), **aeb}
+
+    def counts(self) -> dict[str, int | float | None]:
+        off = {"aeb_activations": None, "fcw_time_s": None}  # no AEB: not zero, not measured
+        aeb = self.aeb.counts() if self.aeb is not None else off
+        return {**self.authority.counts(), **aeb}
