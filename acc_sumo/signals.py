@@ -90,6 +90,8 @@ class Observation:
     """Driver's cruise set speed."""
     target: Target | None
     """The in-path target, or ``None`` when the path ahead is free."""
+    sensors_ok: bool = True
+    """The perception reports its sensors healthy (it could see a target if one were there)."""
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,8 @@ import pandas as pd
 
 from acc_sumo.controller import PRESETS, FollowLawOptions, UpperController, make_controller
 from acc_sumo.controller.presets import Weights
+from acc_sumo.faults import Fault, FaultSchedule
+from acc_sumo.faults.perception import FaultyPerception
 from acc_sumo.metrics import RunContext, run_metrics, sensing_metrics
 from acc_sumo.safety import AebParams, AuthorityParams, SafetyLayer
 from acc_sumo.scenario import Scenario
@@ -135,9 +137,12 @@ class ClosedLoop:
     def __init__(self, scenario: Scenario, settings: SimulationSettings) -> None:
         self.scenario, self.settings = scenario, settings
         self.timing = timing = settings.timing(scenario)
+        self.faults = FaultSchedule(tuple(Fault(**vars(f)) for f in scenario.faults))
         self.perception: Perception = make_perception(
             settings.sensors, scenario.sensors, scenario.seed, scenario.ego.width_m
         )
+        if scenario.faults:
+            self.perception = FaultyPerception(self.perception, self.faults, scenario.ego.width_m)
         self.upper = make_upper_controller(scenario, settings)
         self.lower = LowerController(settings.vehicle, settings.lower, settings.actuators, timing)
         self.plant = ElectricVehiclePlant(settings.vehicle, settings.actuators, timing)
@@ -158,17 +163,26 @@ class ClosedLoop:
     def step(self, truth: TrafficTruth, ego: PlantState) -> tuple[ActuatorCommand, dict]:
         """One control step in the order of Fig. 1: truth -> perception -> upper controller ->
         safety layer (authority, AEB) -> lower controller."""
-        host = HostState(x_m=ego.x_m, v_mps=ego.v_mps, a_mps2=ego.a_mps2)
+        t_s = truth.t_s
+        host = self._host_state(t_s, ego)
         nearest = in_path_vehicle(truth, self.in_path)
         target = self.perception.observe(truth, host)
-        set_speed = self.scenario.ego.set_speed_mps
-        observation = Observation(truth.t_s, host.v_mps, host.a_mps2, set_speed, target)
+        set_speed, healthy = self.scenario.ego.set_speed_mps, self.perception.healthy(t_s)
+        observation = Observation(t_s, host.v_mps, host.a_mps2, set_speed, target, healthy)
+        self.upper.inject_fault("qp_failure", self.faults.active("qp_failure", t_s) is not None)
         a_demand = self.upper.step(observation)
         a_des = self.safety.command(truth.t_s, host, a_demand, nearest)
         command = self.lower.step(a_des, host.v_mps, host.a_mps2)
         blocks = (self.upper, self.safety, self.perception)
         row = self.recorder.record(truth, ego, nearest, (a_demand, a_des), command, blocks)
         return command, row
+
+    def _host_state(self, t_s: float, ego: PlantState) -> HostState:
+        """What the host's own sensors (IMU, odometry) read: the plant's state, or NaN while a
+        ``host_state_nan`` fault acts."""
+        if self.faults.active("host_state_nan", t_s) is not None:
+            return HostState(x_m=ego.x_m, v_mps=math.nan, a_mps2=math.nan)
+        return HostState(x_m=ego.x_m, v_mps=ego.v_mps, a_mps2=ego.a_mps2)
 
     def run(self, traffic: SumoTraffic, progress: Callable[[float], None] | None) -> str:
         """Step until the scenario's end, a collision or the road's end; how it ended."""
@@ -209,6 +223,7 @@ class ClosedLoop:
             **{f"dropped_{reason}": n for reason, n in self.perception.counts().items()},
             **self.upper.counts(),
             **self.safety.counts(),
+            **self.faults.counts(),
             "ended_by": ended_by,
             "controller": settings.controller,
             "sensors": settings.sensors,

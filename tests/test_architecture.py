@@ -3,9 +3,10 @@ to SUMO, and no function grows past about 60 lines (issue 9).
 
 Units are the top-level modules and packages of ``acc_sumo``. The leaves (``signals``,
 ``checks``, ``kinematics``) import nothing of ours; the blocks (``sensors``, ``controller``,
-``vehicle``, ``safety``) import only the leaves and themselves; ``scenario`` is the configuration of the blocks
-(it may import their parameter types); ``traffic`` reads the scenario; ``metrics`` and ``figures``
-read the blocks' parameter types; ``simulation`` assembles the loop; ``studies`` are its clients;
+``vehicle``, ``safety``) import only the leaves and themselves; ``scenario`` is the
+configuration of the blocks (it may import their parameter types); ``traffic`` reads the
+scenario; ``metrics`` and ``figures`` read the blocks' parameter types; ``faults`` wraps a perception (so it may import ``sensors``);
+``simulation`` assembles the loop; ``studies`` are its clients;
 ``cli`` may import anything. Every import counts, also those inside functions.
 """
 
@@ -19,16 +20,19 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "acc_sumo"
 LEAVES = {"signals", "checks", "kinematics"}
 BLOCKS = {"sensors", "controller", "vehicle", "safety"}
+LOOP = LEAVES | BLOCKS | {"faults", "scenario", "traffic", "metrics"}
+"""What the loop assembles."""
 ALLOWED: dict[str, set[str]] = {
     **{leaf: set() for leaf in LEAVES},
     **{block: LEAVES for block in BLOCKS},
-    "scenario": LEAVES | BLOCKS,
+    "faults": LEAVES | {"sensors"},
+    "scenario": LEAVES | BLOCKS | {"faults"},
     "traffic": LEAVES | {"scenario"},
     "metrics": LEAVES | BLOCKS,
     "figures": LEAVES | BLOCKS | {"metrics"},
-    "simulation": LEAVES | BLOCKS | {"scenario", "traffic", "metrics"},
-    "studies": LEAVES | BLOCKS | {"scenario", "traffic", "metrics", "simulation", "figures"},
-    "cli": LEAVES | BLOCKS | {"scenario", "traffic", "metrics", "simulation", "figures", "studies"},
+    "simulation": LOOP,
+    "studies": LOOP | {"simulation", "figures"},
+    "cli": LOOP | {"simulation", "figures", "studies"},
     "__main__": {"cli"},
 }
 SUMO_MODULES = {"libsumo", "traci", "sumolib"}

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 
 from acc_sumo.controller.base import FollowLaw, FollowState
 from acc_sumo.controller.cruise import CruiseParams, cruise_acceleration_mps2
+from acc_sumo.controller.failsafe import FailSafe, FailSafeParams
 from acc_sumo.controller.modes import ModeSwitch, ModeSwitchParams
 from acc_sumo.controller.spacing import SpacingParams, safe_spacing_m
 from acc_sumo.kinematics import predict_until_stop
@@ -37,6 +38,8 @@ class AccParams:
     low-speed limit on automatic jerk (5 m/s^3): a switch is often safety-relevant (a cut-in),
     so the jerk is bounded but not held to comfort. Inside follow mode the paper's laws act
     unchanged; the MPCs see the applied command as ``u(k-1)``."""
+    failsafe: FailSafeParams = field(default_factory=FailSafeParams)
+    """Responses to invalid, stale and lost inputs (:mod:`acc_sumo.controller.failsafe`)."""
     limit_to_set_speed: bool = False
     """``False`` reproduces the paper (FC may exceed the set speed, Fig. 8 reaches 35-38 m/s);
     ``True`` is production behaviour: in FC ``a_des = min(a_follow, a_cruise)``."""
@@ -55,6 +58,7 @@ class AccController:
         self.timing = timing or Timing()
         self.params = params or AccParams()
         self.modes = ModeSwitch(self.params.modes)
+        self.failsafe = FailSafe(self.params.failsafe)
         self.reset()
 
     @property
@@ -70,6 +74,7 @@ class AccController:
     def reset(self) -> None:
         """Back to cruise, zero previous command, no remembered target."""
         self.modes.reset()
+        self.failsafe.reset()
         self.follow_law.reset()
         self.a_des_previous_mps2 = 0.0
         self._held_target: Target | None = None
@@ -80,8 +85,14 @@ class AccController:
         self._transferring = False
 
     def step(self, observation: Observation) -> float:
-        """One control step: mode, then the law of that mode."""
+        """One control step: screen the inputs, the mode, then the law of that mode."""
+        screened = self.failsafe.screen(observation)
+        if screened is None:  # host state unusable: hold the last command (fail-safe)
+            self._log = {**self._log, "failsafe": self.failsafe.response}
+            return self.a_des_previous_mps2
+        observation = screened
         target = observation.target
+        was_following = self.modes.mode == "follow"
         mode = self.modes.update(observation.t_s, target is not None)
         if target is None and mode == "follow":
             target = self._predict_held_target(observation)
@@ -94,6 +105,11 @@ class AccController:
             self.a_des_previous_mps2,
             self.timing.step_s,
         )
+        if mode == "follow":
+            self.failsafe.follow_resumed()
+        else:
+            left_follow = was_following
+            a_cruise = min(a_cruise, self.failsafe.cruise_cap(observation, left_follow))
         if mode == "follow" and target is not None:
             d_safe = safe_spacing_m(self.spacing, observation.v_ego_mps, target.v_lead_mps)
             state = FollowState(
@@ -125,6 +141,7 @@ class AccController:
             }
         a_des = self._bumpless(mode, a_des)
         self._log["mode_transfer"] = int(self._transferring)
+        self._log["failsafe"] = self.failsafe.response
         self.a_des_previous_mps2 = a_des
         return a_des
 
@@ -169,5 +186,9 @@ class AccController:
         return dict(self._log)
 
     def counts(self) -> dict[str, int]:
-        """The follow law's counters (solver failures, holds)."""
-        return self.follow_law.counts()
+        """The follow law's counters (solver failures, holds) and the fail-safe's."""
+        return {**self.follow_law.counts(), **self.failsafe.counts}
+
+    def inject_fault(self, kind: str, active: bool) -> None:
+        """A fault of the loop's schedule acting inside the controller (``qp_failure``)."""
+        self.follow_law.inject_fault(kind, active)

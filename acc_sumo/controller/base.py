@@ -45,6 +45,9 @@ class UpperController(Protocol):
     def counts(self) -> dict[str, int]:
         """Event counters of the run so far (e.g. ``solver_failures``), for the metrics."""
 
+    def inject_fault(self, kind: str, active: bool) -> None:
+        """Whether an injected fault of ``kind`` acting inside the controller is on this step."""
+
 
 class FollowLaw(Protocol):
     """A following (FC mode) law acting on the state of Eq. (9)-(10)."""
@@ -64,3 +67,6 @@ class FollowLaw(Protocol):
 
     def counts(self) -> dict[str, int]:
         """Event counters of the run so far (e.g. solver failures, fallbacks)."""
+
+    def inject_fault(self, kind: str, active: bool) -> None:
+        """Whether an injected fault of ``kind`` (e.g. ``qp_failure``) acts this step."""

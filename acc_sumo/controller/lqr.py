@@ -59,6 +59,9 @@ class LqrFollowLaw:
         """The LQR has no time-varying internals."""
         return {}
 
+    def inject_fault(self, kind: str, active: bool) -> None:
+        """The LQR solves no QP: a ``qp_failure`` does not apply to it."""
+
     def counts(self) -> dict[str, int]:
         """The LQR has no solver: it never fails and never holds."""
         return {"solver_failures": 0, "solver_holds": 0}

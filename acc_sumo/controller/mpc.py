@@ -334,10 +334,13 @@ class MpcFollowLaw:
         self.failures = 0
         self.holds = 0
         self.last: MpcStepResult | None = None
+        self._forced_failure = False
         self._weights: tuple[float, float, float] = (math.nan, math.nan, math.nan)
 
     def _solve_with(self, name: str, data: QpData) -> QpSolution:
         """Update (or set up) back-end ``name`` and solve; exceptions become a failed solution."""
+        if self._forced_failure:  # an injected qp_failure: every back-end fails this step
+            return QpSolution(np.full(self.problem.n_x, np.nan), "injected_failure", False)
         try:
             backend = self._backends[name]
             if backend is None:
@@ -393,6 +396,11 @@ class MpcFollowLaw:
             "solver_fallback": int(last.fallback) if last is not None else 0,
             **{f"slack_{family}": slacks[family] for family in SLACK_FAMILIES},
         }
+
+    def inject_fault(self, kind: str, active: bool) -> None:
+        """``qp_failure``: while active, every back-end's solve fails (the fallback is tested)."""
+        if kind == "qp_failure":
+            self._forced_failure = active
 
     def counts(self) -> dict[str, int]:
         """Steps whose primary back-end failed, and steps held at ``u(k-1)``."""

@@ -68,6 +68,7 @@ from pydantic import (
 from pydantic.json_schema import SkipJsonSchema
 
 from acc_sumo.controller.presets import PRESET_NAMES
+from acc_sumo.faults.schedule import FAULT_KINDS, MAGNITUDE_KINDS
 from acc_sumo.safety.authority import AUTHORITY_PROFILES
 from acc_sumo.sensors.settings import (
     WEATHER_FACTORS,
@@ -599,6 +600,35 @@ def _whole_substeps(step_s: float) -> float:
 
 
 @file_model
+class FaultSpec:
+    """One injected fault (``[[faults]]``): what the ACC receives goes wrong, SUMO does not."""
+
+    kind: Annotated[Literal[FAULT_KINDS], Say(noun="fault kind")]
+    """What fails (``acc_sumo.faults``): a sensor blackout, frozen sensor, radar range bias,
+    latency spike, QP failure, NaN host state, vanished target or ghost target."""
+    start_s: NonNegative
+    """When the fault begins (s)."""
+    duration_s: Positive
+    """How long it lasts (s)."""
+    magnitude: Number | None = absent()
+    """Only for the kinds that have one: the radar bias (m), the extra latency (s, up to 1),
+    the ghost's distance ahead (m, default 40)."""
+
+    @model_validator(mode="after")
+    def _magnitude_fits_the_kind(self) -> FaultSpec:
+        what = MAGNITUDE_KINDS.get(self.kind)
+        if what is None and self.magnitude is not None:
+            raise Problem((("magnitude",), f"a {self.kind} fault takes no magnitude"))
+        if self.kind in ("radar_bias", "latency_spike") and self.magnitude is None:
+            raise Problem((("magnitude",), f"a {self.kind} fault needs one: the {what}"))
+        if self.kind == "latency_spike" and not 0.0 < self.magnitude <= 1.0:
+            raise Problem((("magnitude",), f"must be in (0, 1] s, got {_fmt(self.magnitude)} s"))
+        if self.kind == "ghost_target" and self.magnitude is not None and self.magnitude <= 0.0:
+            raise Problem((("magnitude",), f"must be ahead (> 0 m), got {_fmt(self.magnitude)} m"))
+        return self
+
+
+@file_model
 class SafetySpec:
     """Production behaviour of the run (``[safety]``; not in the paper, off by default)."""
 
@@ -665,6 +695,8 @@ class Scenario:
     """People crossing the road."""
     sensors: Sensors = Field(default_factory=SensorSettings)
     """Radar, camera and weather settings (``[sensors]``; the default profile if absent)."""
+    faults: Annotated[tuple[FaultSpec, ...], Say(hint=" (write [[faults]], not [faults])")] = ()
+    """Injected faults (``[[faults]]``)."""
     safety: SafetySpec = Field(default_factory=SafetySpec)
     """Authority profile and AEB (``[safety]``)."""
     criteria: Criteria | None = absent()

@@ -29,3 +29,6 @@ class Perception(Protocol):
 
     def counts(self) -> dict[str, int]:
         """Event counters of the run so far (dropped measurements by sensor and reason)."""
+
+    def healthy(self, t_s: float) -> bool:
+        """The sensors' own status at ``t_s``: whether a target there would be seen."""

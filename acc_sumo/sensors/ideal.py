@@ -58,6 +58,10 @@ class IdealSensor:
         """The ideal sensor never drops a measurement."""
         return {}
 
+    def healthy(self, t_s: float) -> bool:
+        """The truth is always available."""
+        return True
+
     def log(self, reference: VehicleTruth | None) -> dict[str, float]:
         """What the controller was given (the truth itself)."""
         last = self._last

@@ -149,6 +149,11 @@ class FusedPerception:
         self.target = self.fusion.update(truth.t_s, radar_tracks, camera_tracks, v_ego_mps)
         return self.target
 
+    def healthy(self, t_s: float) -> bool:
+        """No sensor status is modelled by the chains themselves: healthy (an injected fault's
+        wrapper, ``acc_sumo.faults``, reports a silent radar)."""
+        return True
+
     def counts(self) -> dict[str, int]:
         """Dropped bad measurements per sensor and reason, for the metrics."""
         result = {}

@@ -6,6 +6,8 @@ or pressure (Eq. 28) + PID on ``e = a_des - a_h`` -> ``ActuatorCommand`` for the
 
 from __future__ import annotations
 
+import math
+
 from acc_sumo.signals import Timing
 from acc_sumo.vehicle import dynamics
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
@@ -81,6 +83,8 @@ class LowerController:
         self._actuator = None
         self._integral = 0.0
         self._prev_error = None
+        self._last: ActuatorCommand | None = None
+        self.invalid_steps = 0
 
     def _switch(self, a_des_mps2: float, v_mps: float) -> Actuator:
         """Drive/brake switch with hysteresis around the coasting acceleration (Eq. 29); the
@@ -114,6 +118,8 @@ class LowerController:
 
         The integrator and derivative step is the control period of the timing.
         """
+        if not (math.isfinite(v_mps) and math.isfinite(a_mps2) and math.isfinite(a_des_mps2)):
+            return self._hold()  # a measurement the PID cannot use: hold (fail-safe)
         dt_s = self.timing.step_s
         p, c = self.vehicle, self.params
         v = max(0.0, float(v_mps))
@@ -147,5 +153,15 @@ class LowerController:
         value = min(max(raw, 0.0), upper)
 
         if actuator == "drive":
-            return ActuatorCommand(torque_nm=value, brake_pressure_kpa=0.0, actuator="drive")
-        return ActuatorCommand(torque_nm=0.0, brake_pressure_kpa=value, actuator="brake")
+            self._last = ActuatorCommand(torque_nm=value, brake_pressure_kpa=0.0, actuator="drive")
+        else:
+            self._last = ActuatorCommand(torque_nm=0.0, brake_pressure_kpa=value, actuator="brake")
+        return self._last
+
+    def _hold(self) -> ActuatorCommand:
+        """The last command, unchanged (no torque before the first one): a step whose host
+        speed or acceleration reads NaN or infinity is bridged, not fed to the PID."""
+        self.invalid_steps += 1
+        return self._last or ActuatorCommand(
+            torque_nm=0.0, brake_pressure_kpa=0.0, actuator="drive"
+        )
