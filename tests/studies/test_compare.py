@@ -51,6 +51,9 @@ class ExplodingLaw:
     def counts(self) -> dict:
         return {}
 
+    def inject_fault(self, kind: str, active: bool) -> None:
+        pass
+
 
 def _short_cut_in(folder: Path) -> Path:
     text = CUT_IN.read_text()
