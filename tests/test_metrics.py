@@ -22,8 +22,11 @@ from acc_sumo.metrics import (
     driving_period,
     driving_time_s,
     energy_metrics,
+    false_target_steps,
     max_distance_error_m,
     min_time_headway_s,
+    missed_target_steps,
+    phantom_brake_events,
     run_metrics,
     sensing_metrics,
     table3_metrics,
@@ -311,3 +314,70 @@ def test_metric_info_is_frozen_and_checked():
         info.better = "lower"  # type: ignore[misc]
     with pytest.raises(ValueError, match="better"):
         MetricInfo("x", "m", "smaller")  # type: ignore[arg-type]
+
+
+# --- phantom braking, false and missed targets (issue 10) -----------------------------------
+
+
+def following(n: int = 200, step_s: float = 0.05, **columns) -> pd.DataFrame:
+    """Steady following at 24 m/s, 28 m behind a 24 m/s lead, demand 0, perfect perception."""
+    trace = make_trace(np.full(n, 24.0), np.zeros(n), step_s=step_s, gap_m=28.0, **columns)
+    trace["v_lead_mps"] = 24.0
+    trace["a_des_mps2"] = 0.0
+    if "gap_meas_m" not in columns:
+        trace["gap_meas_m"] = trace["gap_m"]
+    return trace
+
+
+def test_phantom_braking_counts_distinct_episodes_of_braking_for_nothing():
+    trace = following()
+    trace.loc[[20, 21, 22], "a_des_mps2"] = -19.8  # one episode, three steps
+    trace.loc[[30], "a_des_mps2"] = -2.5  # 0.4 s later: the same episode
+    trace.loc[[100], "a_des_mps2"] = -3.0  # a second one
+    trace.loc[[150], "a_des_mps2"] = -1.9  # above -2 m/s^2: not braking
+    assert phantom_brake_events(trace) == 2
+
+
+@pytest.mark.parametrize(
+    ("changes", "counted"),
+    [
+        ({}, True),
+        ({"gap_m": np.nan, "v_lead_mps": np.nan}, True),  # nothing in path at all
+        ({"v_lead_mps": 20.0}, False),  # closing at 4 m/s: braking is justified
+        ({"v_lead_mps": 23.6}, True),  # 0.4 m/s: the ripple of steady following
+        ({"gap_m": 24.0}, False),  # inside 0.8 s * 24 m/s + 5 m = 24.2 m: too close
+        ({"gap_m": 24.3}, True),
+    ],
+    ids=["steady", "no-target", "closing", "ripple", "too-close", "just-beyond"],
+)
+def test_phantom_braking_definition(changes, counted):
+    trace = following(10)
+    trace.loc[5, "a_des_mps2"] = -4.0
+    for column, value in changes.items():
+        trace.loc[5, column] = value
+    assert phantom_brake_events(trace) == int(counted)
+
+
+def test_false_and_missed_targets_against_the_true_in_path_road_user():
+    trace = following(10)
+    assert false_target_steps(trace) == 0 and missed_target_steps(trace) == 0
+    trace.loc[1, "gap_meas_m"] = 18.5  # a pole reported 9.5 m short: false, and the car missed
+    trace.loc[2, "gap_meas_m"] = 28.0 + 4.7  # within 2 m + 10 % of 28 m: the same car
+    trace.loc[3, "gap_meas_m"] = np.nan  # nothing reported: missed
+    trace.loc[4, ["gap_m", "v_lead_mps"]] = np.nan  # nothing there, a target reported: false
+    trace.loc[5, ["gap_m", "gap_meas_m"]] = [180.0, np.nan]  # beyond the radar: not missed
+    trace.loc[6, ["gap_m", "gap_meas_m"]] = [-0.5, np.nan]  # a collision, not a miss
+    assert false_target_steps(trace) == 2
+    assert missed_target_steps(trace) == 2
+
+
+def test_perception_metrics_in_run_metrics_and_none_without_the_measured_gap():
+    metrics = run_metrics(following(10), RunContext(step_s=0.05))
+    assert {k: metrics[k] for k in ("phantom_brake_events", "false_target_steps")} == {
+        "phantom_brake_events": 0,
+        "false_target_steps": 0,
+    }
+    old = following(10).drop(columns=["gap_meas_m"])
+    metrics = run_metrics(old, RunContext(step_s=0.05))
+    assert metrics["false_target_steps"] is None and metrics["missed_target_steps"] is None
+    assert metrics["phantom_brake_events"] == 0

@@ -16,8 +16,9 @@ PERCEPTIONS: dict[str, PerceptionFactory] = {
     "fusion": lambda settings, seed, ego_width_m: FusedPerception(settings, seed, ego_width_m),
     "ideal": lambda settings, seed, ego_width_m: IdealSensor(InPathParams(ego_width_m)),
 }
-"""Perceptions by ``--sensors`` name: radar + camera through the paper's preprocessing and
-decision-level fusion (the default), or SUMO's truth of the in-path target."""
+"""Perceptions by ``--sensors`` name: radar + camera through preprocessing and decision-level
+fusion (the default; ``[sensors] fusion_rule`` picks the highway rule or the paper's Eq. 8), or
+SUMO's truth of the in-path target."""
 
 
 def make_perception(

@@ -10,6 +10,11 @@ Signal flow of one fusion cycle, as the paper describes it after preprocessing:
 4. unmatched or out-of-gate, Eq. (8): a radar track inside the safety box is kept, anything else
    is roadside clutter (:func:`keep_unmatched_radar`); camera tracks are output on their own.
 
+That is the paper's rule (``FusionParams.highway is None``). The default highway rule
+(``FusionParams.highway``, :mod:`acc_sumo.sensors.highway`) gates pairs at range and by speed,
+replaces Eq. (8) by confirmed radar-only tracks in the corridor, drops camera duplicates and
+checks the target's plausibility before the controller sees it.
+
 :func:`fuse` chains 2-4 for one synchronised pair of sequences. :class:`DecisionFusion` is the
 stateful block of Fig. 1: it holds the latest sequence of each sensor, applies the time rule,
 fuses, and picks the in-path target the upper controller follows.
@@ -28,6 +33,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from acc_sumo.kinematics import predict_constant_acceleration
+from acc_sumo.sensors.highway import HighwayParams, RadarConfirmation, TargetGuard
 from acc_sumo.sensors.types import FusedObject, SensorName, Track
 from acc_sumo.signals import Target
 
@@ -80,6 +86,8 @@ class FusionParams:
     compensate_latency: bool = True
     """Carry the target's gap from its measurement time to the control time with its relative
     speed (not in the paper; its sensors' latency is not discussed)."""
+    highway: HighwayParams | None = None
+    """The highway rule's parameters; ``None``: the paper's Eq. (6)-(8) exactly."""
 
     def __post_init__(self) -> None:
         if not (0.0 <= self.radar_long_weight <= 1.0 and 0.0 <= self.radar_lat_weight <= 1.0):
@@ -221,6 +229,71 @@ def fuse(
     return (*fused, *radar_only, *camera_only)
 
 
+def gate_cost(radar: Sequence[Track], camera: Sequence[Track], params: FusionParams) -> np.ndarray:
+    """``D^2`` of every radar/camera pair: Eq. (6) with the paper's ``S``, or, under the highway
+    rule, with ``S`` at each radar track's range and ``inf`` where the speeds differ by more
+    than the speed gate."""
+    radar_xy = np.array([[t.x_m, t.y_m] for t in radar]).reshape(-1, 2)
+    camera_xy = np.array([[t.x_m, t.y_m] for t in camera]).reshape(-1, 2)
+    highway = params.highway
+    if highway is None:
+        return mahalanobis_sq(radar_xy, camera_xy, params.covariance)
+    cost = np.empty((len(radar), len(camera)))
+    for i, track in enumerate(radar):
+        S = highway.covariance(track.x_m, params.long_sigma_m, params.lat_sigma_m)
+        cost[i] = mahalanobis_sq(radar_xy[i], camera_xy, S)[0]
+        speed_difference = np.array([abs(track.vx_mps - c.vx_mps) for c in camera])
+        cost[i, speed_difference > highway.speed_gate_mps] = np.inf
+    return cost
+
+
+def _duplicates(track: Track, kept: Sequence[FusedObject], params: FusionParams) -> bool:
+    """Highway rule: a camera track in the gate of an object already output is that object."""
+    highway = params.highway
+    for obj in kept:
+        S = highway.covariance(obj.x_m, params.long_sigma_m, params.lat_sigma_m)
+        d_sq = mahalanobis_sq(np.array([obj.x_m, obj.y_m]), np.array([track.x_m, track.y_m]), S)
+        if d_sq[0, 0] <= params.gate_threshold and (
+            abs(obj.vx_mps - track.vx_mps) <= highway.speed_gate_mps
+        ):
+            return True
+    return False
+
+
+def fuse_highway(
+    radar_tracks: Sequence[Track],
+    camera_tracks: Sequence[Track],
+    params: FusionParams,
+    evidence: dict | None = None,
+) -> tuple[FusedObject, ...]:
+    """One fusion cycle under the highway rule (:mod:`acc_sumo.sensors.highway`).
+
+    Pairs gated at range and by speed (:func:`gate_cost`) and fused by Eq. (7). An unmatched
+    radar track is kept when its ``evidence`` (:class:`RadarConfirmation`) confirms it and its
+    filtered lateral position is inside the corridor; it is output at that lateral position.
+    An unmatched camera track is output unless it duplicates a kept object. Order: fused pairs,
+    radar-only, camera-only.
+    """
+    radar, camera = tuple(radar_tracks), tuple(camera_tracks)
+    evidence = evidence or {}
+    pairs = gnn_assign(gate_cost(radar, camera, params), params.gate_threshold)
+    matched_radar = {i for i, _ in pairs}
+    matched_camera = {j for _, j in pairs}
+    kept = [fuse_pair(radar[i], camera[j], params) for i, j in pairs]
+    for i, track in enumerate(radar):
+        known = evidence.get(track.track_id)
+        if i in matched_radar or known is None or not known.confirmed:
+            continue
+        if abs(known.y_m) < params.corridor_half_width_m:
+            kept.append(replace(_single(track), y_m=known.y_m))
+    camera_only = [
+        _single(t)
+        for j, t in enumerate(camera)
+        if j not in matched_camera and not _duplicates(t, kept, params)
+    ]
+    return (*kept, *camera_only)
+
+
 def pair_by_time(
     radar_times: Sequence[float], camera_times: Sequence[float], max_skew: float
 ) -> list[int | None]:
@@ -277,6 +350,10 @@ class DecisionFusion:
     of its absolute speed ``v_ego + vx`` over ``t_ref``, reset to 0 whenever the target's
     :attr:`FusedObject.key` changes (a new target, or a camera-only target gaining a radar
     track) or the target is lost.
+
+    Under the highway rule the radar sequences also feed a :class:`RadarConfirmation`, whose
+    evidence :func:`fuse_highway` uses, and the in-path object passes a :class:`TargetGuard`
+    before it becomes the target; a held prediction leaves ``a_f`` as it was.
     """
 
     def __init__(self, params: FusionParams | None = None) -> None:
@@ -291,6 +368,9 @@ class DecisionFusion:
         self.target: Target | None = None  # the last fusion cycle's target
         self._last: tuple[str, float, float] | None = None  # key, t_ref, v_lead
         self._a_lead_mps2 = 0.0
+        highway = self.params.highway
+        self.confirmation = RadarConfirmation(highway) if highway is not None else None
+        self.guard = TargetGuard(highway) if highway is not None else None
 
     def update(
         self,
@@ -320,17 +400,29 @@ class DecisionFusion:
             return self.target
 
         self._fused_at = (reference, t_ref)
-        if reference == "radar":
-            self.objects = fuse(self._held["radar"].tracks, self._camera_at(t_ref), self.params)
-        else:
-            self.objects = fuse((), self._held["camera"].tracks, self.params)
+        self.objects = self._fuse(reference, t_ref, v_ego_mps)
         in_path = [
             obj
             for obj in self.objects
             if obj.x_m > 0.0 and abs(obj.y_m) < self.params.corridor_half_width_m
         ]
-        self._select(min(in_path, key=lambda o: o.x_m, default=None), t_ref, v_ego_mps, t_s)
+        candidate, held = min(in_path, key=lambda o: o.x_m, default=None), False
+        if self.guard is not None:
+            candidate, held = self.guard.check(self.objects, candidate, t_ref, v_ego_mps)
+        self._select(candidate, t_ref, v_ego_mps, t_s, held)
         return self.target
+
+    def _fuse(self, reference: SensorName, t_ref: float, v_ego_mps: float) -> tuple:
+        """The fused objects of the cycle at ``t_ref`` under the configured rule."""
+        if self.params.highway is None:
+            if reference == "radar":
+                return fuse(self._held["radar"].tracks, self._camera_at(t_ref), self.params)
+            return fuse((), self._held["camera"].tracks, self.params)
+        if reference == "camera":
+            return fuse_highway((), self._held["camera"].tracks, self.params)
+        radar = self._held["radar"].tracks
+        evidence = self.confirmation.update(t_ref, radar, v_ego_mps)
+        return fuse_highway(radar, self._camera_at(t_ref), self.params, evidence)
 
     def _camera_at(self, t_ref: float) -> tuple[Track, ...]:
         """The held camera tracks brought to the radar time ``t_ref`` by the time rule."""
@@ -353,9 +445,14 @@ class DecisionFusion:
         )
 
     def _select(
-        self, obj: FusedObject | None, t_ref: float, v_ego_mps: float, t_now: float
+        self,
+        obj: FusedObject | None,
+        t_ref: float,
+        v_ego_mps: float,
+        t_now: float,
+        held: bool = False,
     ) -> None:
-        """Make ``obj`` the target and update its filtered acceleration.
+        """Make ``obj`` the target and update its filtered acceleration (unless ``held``).
 
         The gap is carried from the measurement time ``t_ref`` to ``t_now`` with the relative
         speed (``compensate_latency``): the sensors' latency otherwise shows up as a gap that
@@ -367,7 +464,7 @@ class DecisionFusion:
         v_lead = v_ego_mps + obj.vx_mps
         if self._last is None or self._last[0] != obj.key:
             self._a_lead_mps2 = 0.0
-        else:
+        elif not held:
             _, t_prev, v_prev = self._last
             dt = t_ref - t_prev
             if dt > 0.0:

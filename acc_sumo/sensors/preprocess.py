@@ -43,6 +43,21 @@ Choices where the paper is silent:
   as a whole (counted ``"out_of_order"`` / ``"nan"``) and returns the previous cycle's output.
 - ``t_s`` (the argument) is the cycle's time; ``frame.t_s`` is not read.
 
+Highway rule (``SensorSettings.fusion_rule = "highway"``, SPEC section 13): two of the paper's
+choices do not survive highway speeds and ranges, so the default chain changes them and the
+paper's chain keeps them (``PreprocessParams`` defaults are the paper's):
+
+- the validity and re-association limits are at least ``step_noise_multiple`` standard
+  deviations of the sensor's own cycle-to-cycle noise at the sample's range
+  (:meth:`PreprocessParams.limits`). A camera's range error is 5 % of the range, so between two
+  cycles it moves by about 1 m at 80 m: the fixed 0.7 m limit never lets a car at 60-80 m
+  validate, and the radar's azimuth noise does the same to its lateral position beyond 60 m;
+- ``lateral_rate=False`` for the radar: Eq. (5) and the step check hold ``y`` instead of
+  carrying it with the window's lateral slope. The radar's lateral position wanders
+  (``radar.py``), so that slope is mostly noise; carried over a few bridged cycles it walked a
+  roadside pole 2.2 m across, into the ego's lane (the phantom braking of issue 10). The
+  camera's lateral position is precise, so its chain keeps the slope.
+
 Sensor frame -> vehicle frame: ``x_vehicle = x_sensor + mount_x_m``, ``y`` likewise.
 """
 
@@ -117,6 +132,23 @@ class PreprocessParams:
     """Sensor position ahead of the ego front bumper (negative: behind it)."""
     mount_y_m: float = 0.0
     """Sensor position left of the ego centre line."""
+    lateral_rate: bool = True
+    """Carry ``y`` with the window's lateral slope in Eq. (5), in the step check and in the
+    lag-free mean (the paper's rule). ``False`` (highway rule): ``y`` is held, since a radar's
+    lateral slope over 5 samples is mostly its wander (see the module docstring)."""
+    step_noise_multiple: float = 0.0
+    """Highway rule: every validity and re-association limit is at least this many standard
+    deviations of the cycle-to-cycle noise below. 0: the paper's fixed limits only."""
+    step_noise_long_m: float = 0.0
+    """Standard deviation of the cycle-to-cycle change of the ``x`` error at zero range (m)."""
+    step_noise_long_per_m: float = 0.0
+    """Growth of that standard deviation per metre of range (m/m): a camera's range error."""
+    step_noise_lat_m: float = 0.0
+    """Standard deviation of the cycle-to-cycle change of the ``y`` error at zero range (m)."""
+    step_noise_lat_per_m: float = 0.0
+    """Growth per metre of range (m/m): a radar's azimuth error."""
+    step_noise_speed_mps: float = 0.0
+    """Standard deviation of the cycle-to-cycle change of the ``vx`` error (m/s)."""
 
     def __post_init__(self) -> None:
         floats = (
@@ -132,6 +164,12 @@ class PreprocessParams:
             self.reassoc_azimuth_deg,
             self.mount_x_m,
             self.mount_y_m,
+            self.step_noise_multiple,
+            self.step_noise_long_m,
+            self.step_noise_long_per_m,
+            self.step_noise_lat_m,
+            self.step_noise_lat_per_m,
+            self.step_noise_speed_mps,
         )
         if not all(math.isfinite(value) for value in floats):
             raise ValueError(f"preprocessing parameters must be finite: {self}")
@@ -151,6 +189,8 @@ class PreprocessParams:
         )
         if min(limits) <= 0:
             raise ValueError(f"change and re-association limits must be positive: {self}")
+        if min(floats[-6:]) < 0:
+            raise ValueError(f"step noise figures must be >= 0: {self}")
         if self.reassoc_azimuth_deg >= 180.0:
             raise ValueError(f"reassoc_azimuth_deg must be below 180: {self.reassoc_azimuth_deg}")
         if self.valid_cycles < 1 or self.mean_window < 1 or self.max_bridged_cycles < 0:
@@ -158,6 +198,33 @@ class PreprocessParams:
                 "valid_cycles and mean_window must be >= 1, max_bridged_cycles >= 0: "
                 f"{self.valid_cycles}, {self.mean_window}, {self.max_bridged_cycles}"
             )
+
+    def noise_limits(self, x_m: float) -> tuple[float, float, float]:
+        """``k sigma(x)`` for ``x``, ``y`` and ``vx`` at range ``x_m``: ``k =
+        step_noise_multiple`` and ``sigma(x) = hypot(noise at 0 m, noise per m * x)``
+        (all 0 under the paper's rule)."""
+        k, x = self.step_noise_multiple, abs(x_m)
+        return (
+            k * math.hypot(self.step_noise_long_m, self.step_noise_long_per_m * x),
+            k * math.hypot(self.step_noise_lat_m, self.step_noise_lat_per_m * x),
+            k * self.step_noise_speed_mps,
+        )
+
+    def limits(self, x_m: float) -> tuple[float, float, float]:
+        """Validity limits ``(x, y, vx)`` for a sample at range ``x_m``: the paper's limits
+        where the sensor is precise, :meth:`noise_limits` where it is not."""
+        long_m, lat_m, speed_mps = self.noise_limits(x_m)
+        return (
+            max(self.max_step_long_m, long_m),
+            max(self.max_step_lat_m, lat_m),
+            max(self.max_step_speed_mps, speed_mps),
+        )
+
+    def reassociation_limits(self, x_m: float) -> tuple[float, float]:
+        """Re-association limits ``(x, vx)`` at range ``x_m``: the paper's 1.3 m and
+        0.25 m/s, or :meth:`noise_limits` where those are wider (highway rule)."""
+        long_m, _lat_m, speed_mps = self.noise_limits(x_m)
+        return max(self.reassoc_long_m, long_m), max(self.reassoc_speed_mps, speed_mps)
 
 
 @dataclass(frozen=True)
@@ -190,12 +257,14 @@ class _History:
     vy_mps: float = 0.0
     """Slope of ``y`` over the window, held while bridging."""
 
-    def append(self, sample: _Sample) -> None:
-        """Add a measured sample and re-estimate the slopes."""
+    def append(self, sample: _Sample, lateral_rate: bool = True) -> None:
+        """Add a measured sample and re-estimate the slopes (``vy`` stays 0 without
+        ``lateral_rate``)."""
         self.samples.append(sample)
         t = np.array([s.t_s for s in self.samples])
         self.ax_mps2 = _slope(t, np.array([s.vx_mps for s in self.samples]))
-        self.vy_mps = _slope(t, np.array([s.y_m for s in self.samples]))
+        if lateral_rate:
+            self.vy_mps = _slope(t, np.array([s.y_m for s in self.samples]))
 
     def predict(self, t_s: float, period_s: float) -> _Sample:
         """Eq. (5): the latest sample propagated one cycle at constant acceleration."""
@@ -248,7 +317,7 @@ class TrackPreprocessor:
         for track in self._tracks:
             sample = samples.get(track.raw_id) if track.raw_id is not None else None
             if sample is not None and self._small_step(track, sample):
-                track.append(samples.pop(track.raw_id))
+                track.append(samples.pop(track.raw_id), self.params.lateral_rate)
                 track.missed_cycles = 0
             else:
                 if sample is not None:
@@ -260,7 +329,7 @@ class TrackPreprocessor:
         predictions = {track.track_id: track.predict(t_s, self.params.period_s) for track in missed}
         for track, raw_id in self._reassociate(missed, predictions, samples, broken):
             track.raw_id = raw_id
-            track.append(samples.pop(raw_id))
+            track.append(samples.pop(raw_id), self.params.lateral_rate)
             track.missed_cycles = 0
             missed.remove(track)
         for track in missed:
@@ -317,10 +386,11 @@ class TrackPreprocessor:
                 previous.x_m, previous.vx_mps, history.ax_mps2, dt
             )
             expected = (x_m, previous.y_m + history.vy_mps * dt, vx_mps)
+        long_m, lat_m, speed_mps = p.limits(current.x_m)
         return (
-            abs(current.x_m - expected[0]) < p.max_step_long_m
-            and abs(current.y_m - expected[1]) < p.max_step_lat_m
-            and abs(current.vx_mps - expected[2]) < p.max_step_speed_mps
+            abs(current.x_m - expected[0]) < long_m
+            and abs(current.y_m - expected[1]) < lat_m
+            and abs(current.vx_mps - expected[2]) < speed_mps
         )
 
     def _azimuth_rad(self, sample: _Sample) -> float:
@@ -339,11 +409,12 @@ class TrackPreprocessor:
         pairs: list[tuple[float, int, int, _History]] = []
         for track in missed:
             predicted = predictions[track.track_id]
+            long_m, speed_mps = p.reassociation_limits(predicted.x_m)
             for raw_id, sample in samples.items():
                 if raw_id in excluded:
                     continue
-                d_long = abs(sample.x_m - predicted.x_m) / p.reassoc_long_m
-                d_speed = abs(sample.vx_mps - predicted.vx_mps) / p.reassoc_speed_mps
+                d_long = abs(sample.x_m - predicted.x_m) / long_m
+                d_speed = abs(sample.vx_mps - predicted.vx_mps) / speed_mps
                 d_azimuth = abs(
                     math.remainder(
                         self._azimuth_rad(sample) - self._azimuth_rad(predicted), math.tau
@@ -372,7 +443,7 @@ class TrackPreprocessor:
                 history.run_cycles += 1
             else:
                 history = _History(samples=deque(maxlen=p.mean_window))
-            history.append(sample)
+            history.append(sample, p.lateral_rate)
             if history.run_cycles >= p.valid_cycles:
                 history.track_id, history.raw_id = self._next_track_id, raw_id
                 self._next_track_id += 1

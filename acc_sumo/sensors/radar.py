@@ -7,7 +7,8 @@ What the model reproduces, because the paper's preprocessing exists to undo it:
 - every object inside the coverage is reported, whatever it is (vehicles, pedestrians,
   roadside clutter), with ``object_class="unknown"``;
 - accurate range and range rate, but an azimuth noise whose lateral effect grows with range,
-  plus a slowly varying lateral wander per track (AR(1)): the ESR's poor lateral;
+  plus a slowly varying lateral wander per track (AR(1)) whose size scales with the object's
+  width (``wander_reference_width_m``): the ESR's poor lateral;
 - missed detections (per object per cycle), lost frames (``measure`` returns ``None``) and track
   id changes (the same object continues in another, free slot).
 
@@ -139,7 +140,7 @@ class RadarModel:
             slots[track.slot - 1] = Detection(
                 track_id=track.slot,
                 x_m=r_meas * math.cos(az_meas),
-                y_m=r_meas * math.sin(az_meas) + track.bias_m,
+                y_m=r_meas * math.sin(az_meas) + track.bias_m * self._wander_scale(obj),
                 vx_mps=obj.vx_mps + s.range_rate_sigma_mps * e_v,
             )
 
@@ -148,6 +149,12 @@ class RadarModel:
         return SensorFrame(
             sensor="radar", t_s=t_s, received_s=t_s + s.latency_s, detections=tuple(slots)
         )
+
+    def _wander_scale(self, obj: SceneObject) -> float:
+        """How much of the lateral wander an object shows: its width over
+        ``wander_reference_width_m`` (at most 1), or 1 when that setting is 0."""
+        reference = self.settings.wander_reference_width_m
+        return 1.0 if reference <= 0.0 else min(1.0, obj.width_m / reference)
 
     def _update_tracks(self, t_s: float, visible_ids: list[str]) -> None:
         """Drop tracks that left the coverage, start new ones, change ids, step the wander."""

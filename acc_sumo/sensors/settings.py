@@ -19,7 +19,11 @@ from types import MappingProxyType
 
 from acc_sumo.checks import check_finite, require, require_probability
 
+FUSION_RULES = ("highway", "paper")
+"""Values of ``SensorSettings.fusion_rule``: the highway rule (default) or the paper's Eq. (8)."""
+
 __all__ = [
+    "FUSION_RULES",
     "WEATHER_FACTORS",
     "CameraSettings",
     "RadarSettings",
@@ -28,8 +32,6 @@ __all__ = [
     "camera_for_weather",
     "radar_for_weather",
 ]
-
-
 
 
 @dataclass(frozen=True)
@@ -65,10 +67,14 @@ class RadarSettings:
     range_rate_sigma_mps: float = 0.12
     """Standard deviation of the range-rate noise (m/s). ESR datasheet accuracy: +-0.12 m/s.
     Applied to the reported longitudinal relative speed."""
-    azimuth_sigma_deg: float = 0.5
-    """Standard deviation of the azimuth noise (deg). ESR long-range angle accuracy: +-0.5 deg.
-    The lateral error it causes grows with range (0.87 m sigma at 100 m): the radar's poor
-    lateral."""
+    azimuth_sigma_deg: float = 0.25
+    """Standard deviation of the azimuth noise (deg). ESR long-range angle accuracy: +-0.5 deg,
+    read as about 2 sigma like the range accuracy above. The lateral error it causes grows with
+    range (0.65 m sigma at 150 m): the radar's poor lateral. (The first release read +-0.5 deg
+    as 1 sigma; the paper's low-speed scenario files keep that value, with which their numbers
+    were made. At 1 sigma = 0.5 deg a pole 3 m off the lane reads inside it at 100-150 m for a
+    second at a time, so often that no lateral test can tell it from a car standing in the
+    lane before 120 m: 9-22 false stationary targets per hour of highway, issue 10.)"""
     lateral_bias_sigma_m: float = 0.5
     """Stationary standard deviation of a slowly varying lateral wander of each track (m).
 
@@ -76,6 +82,12 @@ class RadarSettings:
     reflection point wanders); modelled as an AR(1) process per track, started from its
     stationary distribution. 0.5 m is about half a car's half-width, enough to make radar-only
     lane assignment unreliable, as the paper observes."""
+    wander_reference_width_m: float = 1.8
+    """Width of an object that shows the full lateral wander (m): a car's. A narrower object
+    wanders in proportion to its width (the wander is the reflection point moving across the
+    target's rear, and a 0.3 m pole or a person has little rear to move across); a wider one
+    no more. 0: every object wanders by ``lateral_bias_sigma_m`` (the first release's
+    model, kept by the paper's low-speed scenario files)."""
     lateral_bias_time_constant_s: float = 1.0
     """Correlation time of the lateral wander (s): the AR(1) coefficient is exp(-dt / tau).
     Chosen so the wander is slow against the radar cycle (20 cycles) yet changes within a
@@ -122,6 +134,7 @@ class RadarSettings:
         require(self.range_rate_sigma_mps >= 0.0, self, "range_rate_sigma_mps", ">= 0")
         require(self.azimuth_sigma_deg >= 0.0, self, "azimuth_sigma_deg", ">= 0")
         require(self.lateral_bias_sigma_m >= 0.0, self, "lateral_bias_sigma_m", ">= 0")
+        require(self.wander_reference_width_m >= 0.0, self, "wander_reference_width_m", ">= 0")
         require(self.noise_time_constant_s >= 0.0, self, "noise_time_constant_s", ">= 0")
         require(
             self.lateral_bias_time_constant_s > 0.0, self, "lateral_bias_time_constant_s", "> 0"
@@ -245,12 +258,25 @@ class SensorSettings:
     weather: str = "clear"
     """One of "clear", "rain", "fog", "night"; scales the sensors by ``WEATHER_FACTORS``.
     Use ``camera_for_weather`` / ``radar_for_weather`` to get the settings the models run with."""
-    long_gate_m: tuple[float, float] = (0.0, 150.0)
+    long_gate_m: tuple[float, float] = (0.0, 174.0)
     """Longitudinal range gate of both preprocessing chains (m), vehicle frame. The paper's
-    low-speed platform used (0, 30); 150 m covers highway following at 1 s headway and more."""
+    low-speed platform used (0, 30); the default is the radar's long range (ESR: 174 m), so that
+    a car standing in the lane is confirmed by 120 m (issue 10)."""
     lat_gate_m: tuple[float, float] = (-4.0, 4.0)
     """Lateral range gate of both chains (m). The paper used (-3, 3); +-4 m keeps the
     neighbouring lanes' cut-in candidates (3.5 m lanes) and the roadside poles at -3 m."""
+    fusion_rule: str = "highway"
+    """How the tracks become the target (SPEC section 13), one of ``FUSION_RULES``:
+
+    - ``"paper"``: Section 3 exactly as the paper wrote it for its 3 m/s platform: fixed
+      validity limits (0.7 m, 0.7 m, 0.3 m/s), a fixed Eq. (6) gate, and Eq. (8): an unmatched
+      radar target beyond 20 m or off the +-0.8 m box is clutter. The paper's low-speed
+      experiment scenarios (Table 3, Fig. 10-13) use it.
+    - ``"highway"`` (default): the same chain with limits and gates that scale with each
+      sensor's own noise at range, a speed check on every radar/camera pair, confirmed
+      radar-only tracks kept in the ego's corridor at any range (stationary ones only after
+      a lateral confirmation that rejects roadside clutter) and a plausibility guard on the
+      target (``acc_sumo.sensors.highway``)."""
 
     def __post_init__(self) -> None:
         for name in ("long_gate_m", "lat_gate_m"):
@@ -265,6 +291,12 @@ class SensorSettings:
             self,
             "weather",
             "one of " + ", ".join(repr(name) for name in WEATHER_FACTORS),
+        )
+        require(
+            self.fusion_rule in FUSION_RULES,
+            self,
+            "fusion_rule",
+            "one of " + ", ".join(repr(name) for name in FUSION_RULES),
         )
 
 

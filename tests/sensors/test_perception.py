@@ -81,6 +81,7 @@ BAD_SENSORS = {
         "detection_probability",
     ),
     "bad_gate": ("[sensors]\nlong_gate_m = [30.0, 0.0]\n", "sensors", "long_gate_m"),
+    "bad_fusion_rule": ('[sensors]\nfusion_rule = "eq8"\n', "sensors", "fusion_rule"),
 }
 
 
@@ -88,7 +89,7 @@ BAD_SENSORS = {
 def test_bad_sensor_settings_are_one_clear_line(name, tmp_path, capsys):
     text, key, fragment = BAD_SENSORS[name]
     path = tmp_path / f"{name}.toml"
-    base = (SCENARIOS / "stop_and_go/paper_table3.toml").read_text()
+    base = (SCENARIOS / "approach/paper_fig8.toml").read_text()  # a file without [sensors]
     path.write_text(base + "\n" + text)
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
     err = capsys.readouterr().err.strip()
@@ -105,21 +106,26 @@ def test_fusion_figure_command(tmp_path, capsys):
     assert "fused_lat_rmse_m" in capsys.readouterr().out
 
 
-def test_roadside_clutter_never_becomes_a_target():
-    """Poles every 40 m beside the road reach the radar, but Eq. (8) keeps them out."""
+@pytest.mark.parametrize("rule", ["highway", "paper"])
+def test_roadside_clutter_never_becomes_a_target(rule):
+    """Poles every 40 m beside the road reach the radar, and neither rule makes them a target:
+    Eq. (8) drops unmatched radar beyond 20 m, the highway rule confirms a never-moving track
+    only inside the 1 m stationary band."""
     scenario = parse_scenario(
         {
             "title": "empty road with poles",
             "duration_s": 20.0,
             "ego": {"speed_mps": 20.0, "set_speed_mps": 25.0},
+            "sensors": {"fusion_rule": rule},
         }
     )
     result = run_scenario(scenario, SimulationSettings())
     assert scenario.sensors.radar.clutter_spacing_m > 0
     assert (result.trace["mode"] == "cruise").all()
     assert result.trace["gap_meas_m"].isna().all()
+    assert result.metrics["false_target_steps"] == 0
     # the radar does report them, some far poles even inside the ego's corridor (azimuth noise
-    # at 130 m is over a metre), and still no target: Eq. (8) drops unmatched radar beyond 20 m
+    # at 150 m is 0.65 m), and still no target
     perception = FusedPerception(scenario.sensors, seed=1, ego_width_m=1.4)
     clutter_tracks, in_corridor = 0, 0
     for k in range(200):

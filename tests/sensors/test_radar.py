@@ -79,7 +79,7 @@ def test_lateral_error_grows_with_range() -> None:
         model = RadarModel(CLEAN, np.random.default_rng(2))
         stds.append(float(np.std(errors(run(model, [truth], 1000), truth)[:, 1])))
     assert stds[0] < stds[1] < stds[2]
-    assert stds[2] == pytest.approx(150.0 * math.radians(0.5), rel=0.15)
+    assert stds[2] == pytest.approx(150.0 * math.radians(CLEAN.azimuth_sigma_deg), rel=0.15)
     # the range error does not grow with range
     model = RadarModel(CLEAN, np.random.default_rng(3))
     far = lead(x_m=150.0)
@@ -108,6 +108,37 @@ def test_lateral_wander_is_slow_with_the_configured_spread() -> None:
     # slowly varying: consecutive cycles are strongly correlated (phi = exp(-0.05 / 2) = 0.975)
     step = np.diff(wander, axis=1)
     assert np.std(step) < 0.3 * np.std(wander)
+
+
+def wander_spread(width_m: float, reference_m: float) -> float:
+    """Lateral error spread of 60 objects ``width_m`` wide over 400 cycles, wander only."""
+    settings = dataclasses.replace(
+        CLEAN,
+        azimuth_sigma_deg=0.0,
+        range_sigma_m=0.0,
+        lateral_bias_sigma_m=0.5,
+        wander_reference_width_m=reference_m,
+    )
+    objects = [
+        SceneObject(f"o{i}", "clutter", x_m=5.0 + 0.9 * i, y_m=0.0, vx_mps=-2.0, width_m=width_m)
+        for i in range(60)
+    ]
+    model = RadarModel(settings, np.random.default_rng(5))
+    errors = []
+    for k in range(400):
+        frame = model.measure(k * PERIOD_S, objects)
+        errors += [frame.detections[model.track_id_of(o.id) - 1].y_m for o in objects]
+    return float(np.std(errors))
+
+
+def test_the_wander_scales_with_the_objects_width() -> None:
+    """The reflection point wanders across the target's rear; a 0.3 m pole has little rear."""
+    assert RadarSettings().wander_reference_width_m == 1.8  # a car's width: the full wander
+    car, pole = wander_spread(1.8, 1.8), wander_spread(0.3, 1.8)
+    assert car == pytest.approx(0.5, rel=0.15)
+    assert pole == pytest.approx(car * 0.3 / 1.8, rel=1e-6)  # the same draws, scaled
+    assert wander_spread(2.5, 1.8) == pytest.approx(car, rel=1e-6)  # a truck: no more
+    assert wander_spread(0.3, 0.0) == pytest.approx(car, rel=1e-6)  # the first release
 
 
 def test_slots_are_fixed_and_empty_ones_carry_no_target_speed() -> None:

@@ -1,0 +1,375 @@
+"""The highway fusion rule, the default (``SensorSettings.fusion_rule = "highway"``).
+
+The paper's Section 3 was written for a 250 kg platform at a few m/s with 30 m gates. Its
+Eq. (8) drops every unmatched radar target beyond 20 m, and its fixed limits (0.7 m between
+cycles, a 1 m / 0.7 m Eq. (6) covariance) are far below what a camera's 5 % range error or a
+radar's +-0.5 deg azimuth error does at 60-170 m. On the highway that rule made a stopped car
+the target at 15-20 m and, with the two defects below, braked for roadside poles. The highway
+rule keeps the paper's blocks (validity runs, mean filter, Eq. 5 bridging, Eq. 6 matching by
+Global Nearest Neighbour, Eq. 7 weights) and changes what follows, one line each:
+
+1. *Limits at range* (``preprocess.py``): every validity and re-association limit is at least
+   ``STEP_NOISE_MULTIPLE`` = 4 standard deviations of the sensor's own cycle-to-cycle noise at
+   the sample's range (:func:`radar_step_noise`, :func:`camera_step_noise`), so a car at
+   60-80 m validates in the camera while closing at 30 m/s, and at 150 m in the radar.
+2. *No lateral extrapolation of radar tracks* (``preprocess.py``): Eq. (5) holds the radar's
+   ``y`` while bridging; its lateral slope over 5 samples is its wander. The camera's lateral
+   position is precise (0.1 m), so its chain keeps the slope (a cut-in is seen 0.13 s sooner).
+3. *Gate at range and by speed* (``fusion.py``): the Eq. (6) covariance grows with the
+   camera's range noise and the radar's azimuth noise at the radar track's range
+   (:meth:`HighwayParams.covariance`), and a pair whose speeds differ by more than
+   ``speed_gate_mps`` is never matched: a stationary pole is not a moving car.
+4. *Radar-only tracks* (:class:`RadarConfirmation`): a radar track that no camera track
+   matches is kept at any range the radar covers when it is *confirmed* and inside the ego's
+   corridor by its filtered lateral position. A track is confirmed when it is *movable* (seen
+   moving, as the ESR's "was moving" flag: a lead that brakes to a stop stays a target) or, if
+   it never moved, when its filtered lateral position stayed inside
+   ``stationary_half_width_m`` for ``stationary_confirm_cycles`` radar cycles. Roadside poles
+   3 m off the ego's centre never pass; a car standing in the lane does, at 120-170 m.
+5. *Camera duplicates* (``fusion.py``): a camera-only track that lies in the gate of an object
+   already output is the same object (a validity run restarted on it) and is not output again.
+6. *Plausibility guard* (:class:`TargetGuard`): a target whose gap or speed jumps by more than
+   physics allows in one cycle, or a switch to an object that was not output, consistent, in
+   the previous cycles, is not handed to the controller as a fresh measurement: the previous
+   target's prediction is, for at most ``hold_s``; a jump that persists is then accepted.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from acc_sumo.sensors.settings import CameraSettings, RadarSettings
+from acc_sumo.sensors.types import FusedObject, Track
+
+__all__ = [
+    "STEP_NOISE_MULTIPLE",
+    "HighwayParams",
+    "RadarConfirmation",
+    "TargetGuard",
+    "camera_step_noise",
+    "radar_step_noise",
+    "step_change_sigma",
+]
+
+STEP_NOISE_MULTIPLE = 4.0
+"""Validity limits of the highway rule, in standard deviations of a sensor's cycle-to-cycle
+noise: a true object fails one axis of the check once in about 16 000 cycles."""
+
+
+def step_change_sigma(sigma: float, time_constant_s: float, period_s: float) -> float:
+    """Standard deviation of the change of an AR(1) error between two cycles.
+
+    The sensors' errors are first-order Gauss-Markov with stationary deviation ``sigma`` and
+    correlation time ``tau`` (``noise.py``): ``e_k - e_(k-1)`` has deviation
+    ``sigma sqrt(2 (1 - exp(-T / tau)))``; white noise (``tau = 0``) gives ``sigma sqrt(2)``.
+    """
+    if time_constant_s <= 0.0:
+        return sigma * math.sqrt(2.0)
+    return sigma * math.sqrt(2.0 * (1.0 - math.exp(-period_s / time_constant_s)))
+
+
+def radar_step_noise(radar: RadarSettings) -> dict[str, float]:
+    """``PreprocessParams`` step-noise fields of the radar chain, from its settings."""
+    tau, period = radar.noise_time_constant_s, radar.period_s
+    return {
+        "step_noise_long_m": step_change_sigma(radar.range_sigma_m, tau, period),
+        "step_noise_lat_m": step_change_sigma(
+            radar.lateral_bias_sigma_m, radar.lateral_bias_time_constant_s, period
+        ),
+        "step_noise_lat_per_m": step_change_sigma(
+            math.radians(radar.azimuth_sigma_deg), tau, period
+        ),
+        "step_noise_speed_mps": step_change_sigma(radar.range_rate_sigma_mps, tau, period),
+    }
+
+
+def camera_step_noise(camera: CameraSettings) -> dict[str, float]:
+    """``PreprocessParams`` step-noise fields of the camera chain, from its (weather-degraded)
+    settings: ``hypot(floor, fraction x)`` bounds its ``max(floor, fraction x)`` range error."""
+    tau, period = camera.noise_time_constant_s, camera.period_s
+    return {
+        "step_noise_long_m": step_change_sigma(camera.long_sigma_floor_m, tau, period),
+        "step_noise_long_per_m": step_change_sigma(camera.long_sigma_fraction, tau, period),
+        "step_noise_lat_m": step_change_sigma(camera.lat_sigma_m, tau, period),
+        "step_noise_speed_mps": step_change_sigma(camera.vx_sigma_mps, tau, period),
+    }
+
+
+@dataclass(frozen=True)
+class HighwayParams:
+    """Parameters of the highway rule (module docstring, points 3-6).
+
+    The first three fields are the sensors' own noise figures (build them with
+    :meth:`from_sensors`); the others are choices, each with its reason.
+    """
+
+    camera_long_sigma_per_m: float
+    """Growth of the camera's range error per metre of range (m/m): its
+    ``long_sigma_fraction``. Added to ``FusionParams.long_sigma_m`` in the Eq. (6) gate."""
+    radar_lat_sigma_per_m: float
+    """Growth of the radar's lateral error per metre of range (rad): its azimuth noise.
+    Added to ``FusionParams.lat_sigma_m`` in the gate, and to the lateral filter's noise."""
+    radar_lat_sigma_m: float
+    """Lateral error of the radar at zero range (m): its lateral wander."""
+    speed_gate_mps: float = 6.0
+    """Largest difference of radar and camera relative speeds of one matched pair (m/s).
+    The camera's speed error is 0.5 m/s (1 sigma) and lags the radar's by its longer latency:
+    while the ego brakes at 9 m/s^2 after the Fig. 7 cut-in the two differed by 3.4 m/s. A
+    roadside pole closes at the ego's speed, 20-30 m/s faster than the car ahead whose camera
+    track it was paired with in the phantom braking of issue 10."""
+    movable_speed_mps: float = 3.0
+    """A radar track whose absolute speed ``|v_ego + vx|`` reached this for
+    ``movable_cycles`` cycles is movable (the ESR's "was moving"). 3 m/s is 25 sigma of the
+    radar's range-rate noise: no pole ever moves."""
+    movable_cycles: int = 3
+    """Consecutive measured cycles above ``movable_speed_mps`` that make a track movable."""
+    stationary_half_width_m: float = 1.0
+    """A track that never moved is confirmed when its filtered lateral position stays within
+    this of the ego's centre (m). The poles stand 3 m off, a car in the lane is centred.
+    Measured with this code on a pole-lined road (6 x 10 min at 22-33 m/s) and in 40
+    approaches to a stopped car from 22 m/s: 1.0 m gives no false target in the hour and a
+    first detection at 120 m or more in 95 % of the approaches (median 154 m, worst 116 m);
+    1.2 m gives 2 false targets in the hour (97 %), 0.8 m none but 88 % (worst 90 m)."""
+    stationary_confirm_cycles: int = 10
+    """Consecutive radar cycles (0.5 s) the filtered lateral position of a never-moving track
+    must stay within ``stationary_half_width_m``: the radar's azimuth error is correlated over
+    0.5 s, so one brief excursion of a pole's track is not enough (6 cycles: 3 false targets
+    in the hour, all 40 approaches detected by 120 m)."""
+    lateral_process_m2ps: float = 1.0
+    """Random-walk intensity of the lateral filter (m^2/s). It lets the filter follow a lane
+    change (3.5 m in 2-4 s) within a few cycles, and still weighs each reading by the radar's
+    lateral variance at its range. Measured as for ``stationary_half_width_m``: 0.2-1.0 give the
+    same result (no false target, 95 % detected by 120 m, the worst at 113-116 m); 0.01-0.05
+    stick to an early, wandered estimate of a car (93 %, worst 103-109 m); no filter (the
+    track's 5-sample mean, the paper's) gives 1 false target in the hour and 93 %."""
+    gap_jump_m: float = 1.0
+    """Guard: a gap that differs from the previous target's prediction by more than
+    ``gap_jump_m + gap_jump_fraction * gap`` is implausible (m). The fused gap's noise between
+    cycles is a few centimetres from the radar, plus 20 % of the camera's error when the
+    pairing changes (0.8 m at 80 m); a car cannot move 1 m against its own motion in 50 ms."""
+    gap_jump_fraction: float = 0.04
+    """Range-proportional part of the gap tolerance (-): 4 % (the camera's 5 % error, weighted
+    0.2 by Eq. 7, at 4 sigma)."""
+    speed_jump_mps: float = 2.0
+    """Guard: a target speed that differs from the previous one by more than this is
+    implausible (m/s): braking at 10 m/s^2 changes a car's speed by 0.5 m/s per radar cycle;
+    the margin covers a switch between radar and camera speeds (0.5 m/s camera noise)."""
+    established_cycles: int = 3
+    """Guard: a new target is handed over at once when it was output, with a consistent gap and
+    speed, in this many consecutive fusion cycles (a car cutting in, a car revealed by a
+    cut-out); otherwise it waits, as an implausible jump does."""
+    hold_s: float = 0.15
+    """Guard: longest time the previous target's prediction replaces implausible or missing
+    measurements (s): 3 radar cycles. The phantom targets of issue 10 lasted one cycle; a
+    real change (a cut-in) is accepted after 0.15 s at the latest."""
+
+    def __post_init__(self) -> None:
+        floats = [getattr(self, name) for name in self.__dataclass_fields__]
+        if not all(isinstance(v, int | float) and math.isfinite(v) for v in floats):
+            raise ValueError(f"highway parameters must be finite numbers: {self}")
+        if min(floats) < 0.0 or self.speed_gate_mps <= 0.0:
+            raise ValueError(f"highway parameters must be >= 0 (the speed gate > 0): {self}")
+        if self.movable_cycles < 1 or self.stationary_confirm_cycles < 1:
+            raise ValueError(f"confirmation cycle counts must be >= 1: {self}")
+
+    @classmethod
+    def from_sensors(cls, radar: RadarSettings, camera: CameraSettings, **choices) -> HighwayParams:
+        """The rule for these sensors (already degraded for the weather)."""
+        return cls(
+            camera_long_sigma_per_m=camera.long_sigma_fraction,
+            radar_lat_sigma_per_m=math.radians(radar.azimuth_sigma_deg),
+            radar_lat_sigma_m=radar.lateral_bias_sigma_m,
+            **choices,
+        )
+
+    def covariance(self, x_m: float, long_sigma_m: float, lat_sigma_m: float) -> np.ndarray:
+        """``S`` of Eq. (6) at range ``x_m``: the paper's constant sigmas plus the camera's range
+        noise and the radar's azimuth noise there (added in quadrature)."""
+        long_sq = long_sigma_m**2 + (self.camera_long_sigma_per_m * x_m) ** 2
+        lat_sq = lat_sigma_m**2 + (self.radar_lat_sigma_per_m * x_m) ** 2
+        return np.diag([long_sq, lat_sq])
+
+    def lateral_noise_sq(self, x_m: float) -> float:
+        """Variance of one radar lateral reading at range ``x_m`` (m^2): wander and azimuth."""
+        return self.radar_lat_sigma_m**2 + (self.radar_lat_sigma_per_m * x_m) ** 2
+
+    def gap_tolerance_m(self, gap_m: float) -> float:
+        """Largest plausible change of the target's gap against its prediction (m)."""
+        return self.gap_jump_m + self.gap_jump_fraction * abs(gap_m)
+
+
+@dataclass
+class _Evidence:
+    """What the fusion knows of one radar track beyond its latest sample."""
+
+    y_m: float
+    """Filtered lateral position (m)."""
+    variance_m2: float
+    """Its variance (m^2)."""
+    t_s: float
+    """Time of the last update (s)."""
+    moving_cycles: int = 0
+    movable: bool = False
+    in_lane_cycles: int = 0
+    stationary_confirmed: bool = False
+
+    @property
+    def confirmed(self) -> bool:
+        """Movable, or standing in the lane long enough (module docstring, point 4)."""
+        return self.movable or self.stationary_confirmed
+
+
+class RadarConfirmation:
+    """Per radar track: a lateral Kalman filter, the movable flag and the stationary
+    confirmation (module docstring, point 4).
+
+    The filter is scalar, a random walk observed by the track's lateral position with the
+    radar's variance at that range (:meth:`HighwayParams.lateral_noise_sq`): near readings
+    count more than far ones.
+    Bridged (predicted) cycles only age the estimate. Stable track ids are never reused
+    (``preprocess.py``), so a track's evidence is dropped when its id leaves the list.
+    """
+
+    def __init__(self, params: HighwayParams) -> None:
+        self.params = params
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every track."""
+        self.evidence: dict[int, _Evidence] = {}
+
+    def update(self, t_s: float, tracks: Sequence[Track], v_ego_mps: float) -> dict[int, _Evidence]:
+        """Take one radar sequence (time ``t_s``); the evidence of each of its tracks."""
+        current = {}
+        for track in tracks:
+            evidence = self.evidence.get(track.track_id)
+            if evidence is None:
+                noise = self.params.lateral_noise_sq(track.x_m)
+                evidence = _Evidence(y_m=track.y_m, variance_m2=noise, t_s=t_s)
+            elif not track.predicted and t_s > evidence.t_s:
+                self._filter(evidence, track, t_s)
+            if not track.predicted:
+                self._classify(evidence, track, v_ego_mps)
+            current[track.track_id] = evidence
+        self.evidence = current
+        return current
+
+    def _filter(self, evidence: _Evidence, track: Track, t_s: float) -> None:
+        """One Kalman step: random-walk prediction, then the track's lateral reading."""
+        p = self.params
+        prior = evidence.variance_m2 + p.lateral_process_m2ps * (t_s - evidence.t_s)
+        gain = prior / (prior + p.lateral_noise_sq(track.x_m))
+        evidence.y_m += gain * (track.y_m - evidence.y_m)
+        evidence.variance_m2 = (1.0 - gain) * prior
+        evidence.t_s = t_s
+
+    def _classify(self, evidence: _Evidence, track: Track, v_ego_mps: float) -> None:
+        """Movable once seen moving; stationary-confirmed once in the lane long enough."""
+        p = self.params
+        moving = abs(v_ego_mps + track.vx_mps) >= p.movable_speed_mps
+        evidence.moving_cycles = evidence.moving_cycles + 1 if moving else 0
+        if evidence.moving_cycles >= p.movable_cycles:
+            evidence.movable = True
+        in_lane = abs(evidence.y_m) < p.stationary_half_width_m
+        evidence.in_lane_cycles = evidence.in_lane_cycles + 1 if in_lane else 0
+        if evidence.in_lane_cycles >= p.stationary_confirm_cycles:
+            evidence.stationary_confirmed = True
+
+
+@dataclass(frozen=True)
+class _State:
+    """An object's gap and absolute speed at one fusion cycle."""
+
+    t_s: float
+    x_m: float
+    v_mps: float
+    cycles: int = 1
+    """Consecutive cycles it was output with consistent values (:class:`TargetGuard`)."""
+
+
+class TargetGuard:
+    """The plausibility check between the fusion and the controller (module docstring, 6).
+
+    Each fusion cycle it sees every output object and the nearest in-path one (the
+    candidate). The candidate is handed over as a fresh measurement when it continues the
+    previous target (gap and speed within the tolerances of its prediction, whatever its key),
+    when it is another object that was output consistently in the last
+    ``established_cycles`` cycles, or when there was no previous target. Otherwise, for at
+    most ``hold_s`` after the last fresh measurement, the previous target's constant-speed
+    prediction is handed over instead (also when the candidate vanished), and ``held`` counts
+    it.
+    """
+
+    def __init__(self, params: HighwayParams) -> None:
+        self.params = params
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the target and every object's history."""
+        self._states: dict[str, _State] = {}
+        self._accepted: tuple[FusedObject, _State] | None = None
+        self.held = 0
+
+    def check(
+        self,
+        objects: Sequence[FusedObject],
+        candidate: FusedObject | None,
+        t_s: float,
+        v_ego_mps: float,
+    ) -> tuple[FusedObject | None, bool]:
+        """The object to hand the controller at fusion time ``t_s``, and whether it is held."""
+        self._follow(objects, t_s, v_ego_mps)
+        if candidate is not None and self._fresh(candidate, t_s, v_ego_mps):
+            return self._accept(candidate, t_s, v_ego_mps), False
+        if self._accepted is None or t_s - self._accepted[1].t_s > self.params.hold_s + 1e-9:
+            return self._accept(candidate, t_s, v_ego_mps), False
+        self.held += 1
+        return self._prediction(t_s, v_ego_mps), True
+
+    def _consistent(
+        self, previous: _State, x_m: float, v_mps: float, t_s: float, v_ego: float
+    ) -> bool:
+        """Gap and speed within the tolerances of ``previous`` carried to ``t_s``."""
+        p = self.params
+        x_predicted = previous.x_m + (previous.v_mps - v_ego) * (t_s - previous.t_s)
+        return (
+            abs(x_m - x_predicted) <= p.gap_tolerance_m(x_predicted)
+            and abs(v_mps - previous.v_mps) <= p.speed_jump_mps
+        )
+
+    def _follow(self, objects: Sequence[FusedObject], t_s: float, v_ego: float) -> None:
+        """Update every output object's run of consistent cycles."""
+        states = {}
+        for obj in objects:
+            v_mps = v_ego + obj.vx_mps
+            previous = self._states.get(obj.key)
+            cycles = 1
+            if previous is not None and self._consistent(previous, obj.x_m, v_mps, t_s, v_ego):
+                cycles = previous.cycles + 1
+            states[obj.key] = _State(t_s, obj.x_m, v_mps, cycles)
+        self._states = states
+
+    def _fresh(self, candidate: FusedObject, t_s: float, v_ego: float) -> bool:
+        """No previous target; or the candidate continues it (whatever its key: a camera-only
+        target gaining its radar track is the same car); or it is an established object."""
+        if self._accepted is None:
+            return True
+        _accepted, state = self._accepted
+        if self._consistent(state, candidate.x_m, v_ego + candidate.vx_mps, t_s, v_ego):
+            return True
+        own = self._states.get(candidate.key)
+        return own is not None and own.cycles >= self.params.established_cycles
+
+    def _accept(self, obj: FusedObject | None, t_s: float, v_ego: float) -> FusedObject | None:
+        self._accepted = None if obj is None else (obj, _State(t_s, obj.x_m, v_ego + obj.vx_mps))
+        return obj
+
+    def _prediction(self, t_s: float, v_ego: float) -> FusedObject:
+        """The last fresh target carried to ``t_s`` at its own constant speed."""
+        accepted, state = self._accepted
+        x_m = state.x_m + (state.v_mps - v_ego) * (t_s - state.t_s)
+        return replace(accepted, x_m=x_m, vx_mps=state.v_mps - v_ego, t_s=t_s)

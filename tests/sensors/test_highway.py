@@ -1,0 +1,343 @@
+"""The highway fusion rule block by block (no SUMO): limits at range, no lateral extrapolation,
+gates at range and by speed, radar-only confirmation, camera duplicates, the plausibility
+guard; and the two phantom-braking mechanisms of issue 10, replayed on synthetic tracks."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from acc_sumo.sensors.camera import CameraModel
+from acc_sumo.sensors.fusion import DecisionFusion, FusionParams, fuse_highway, gate_cost
+from acc_sumo.sensors.highway import (
+    STEP_NOISE_MULTIPLE,
+    HighwayParams,
+    RadarConfirmation,
+    TargetGuard,
+    camera_step_noise,
+    radar_step_noise,
+    step_change_sigma,
+)
+from acc_sumo.sensors.preprocess import PreprocessParams, TrackPreprocessor
+from acc_sumo.sensors.radar import RadarModel
+from acc_sumo.sensors.settings import CameraSettings, RadarSettings
+from acc_sumo.sensors.types import Detection, FusedObject, SceneObject, SensorFrame, Track
+
+RADAR, CAMERA = RadarSettings(), CameraSettings()
+HIGHWAY = HighwayParams.from_sensors(RADAR, CAMERA)
+V_EGO = 24.0
+
+
+def radar(track_id: int, x: float, y: float, vx: float = 0.0, t: float = 0.0, **kw) -> Track:
+    return Track("radar", track_id, t, x, y, vx, **kw)
+
+
+def camera(track_id: int, x: float, y: float, vx: float = 0.0, t: float = 0.0) -> Track:
+    return Track("camera", track_id, t, x, y, vx)
+
+
+def highway_chain(sensor: str, settings, **changes) -> PreprocessParams:
+    noise = radar_step_noise(settings) if sensor == "radar" else camera_step_noise(settings)
+    return PreprocessParams(
+        period_s=settings.period_s,
+        mount_x_m=settings.mount_x_m,
+        drop_empty=sensor == "radar",
+        lateral_rate=False,
+        step_noise_multiple=STEP_NOISE_MULTIPLE,
+        **{**noise, **changes},
+    )
+
+
+# --- point 1: validity limits at range ---------------------------------------------------------
+
+
+def test_step_change_sigma_of_an_ar1_error():
+    assert step_change_sigma(1.0, 0.0, 0.05) == pytest.approx(math.sqrt(2.0))
+    assert step_change_sigma(2.0, 0.5, 0.05) == pytest.approx(
+        2.0 * math.sqrt(2 * (1 - math.exp(-0.1)))
+    )
+    # the camera: 5 % of 80 m = 4 m of range error, moving about 1 m between its cycles
+    per_m = camera_step_noise(CAMERA)["step_noise_long_per_m"]
+    assert 80.0 * per_m == pytest.approx(1.03, abs=0.01)
+
+
+def test_paper_limits_are_kept_where_the_sensor_is_precise():
+    params = highway_chain("camera", CAMERA)
+    assert params.limits(5.0)[0] == 0.7  # 4 sigma is 0.26 m at 5 m: the paper's 0.7 m stays
+    assert params.limits(80.0)[0] == pytest.approx(4 * 80 * 0.05 * 0.2578, rel=0.01)
+    paper = PreprocessParams(period_s=CAMERA.period_s)
+    assert paper.limits(80.0) == (0.7, 0.7, 0.3) and paper.reassociation_limits(80.0) == (1.3, 0.25)
+
+
+def closing_car_tracks(params: PreprocessParams, seed: int) -> list[float]:
+    """Ranges at which a camera track of a car closing at 30 m/s from 80 m is valid (a camera
+    that never misses a frame: a missed frame restarts the validity run under both rules)."""
+    always = dataclasses.replace(CAMERA, detection_probability=1.0, frame_loss_probability=0.0)
+    model = CameraModel(always, np.random.default_rng(seed))
+    chain = TrackPreprocessor("camera", params)
+    valid = []
+    for k in range(30):
+        t = k * CAMERA.period_s
+        gap = 80.0 - 30.0 * t
+        frame = model.measure(t, [SceneObject("car", "vehicle", gap, 0.0, -30.0)])
+        if chain.update(t, frame):
+            valid.append(gap)
+    return valid
+
+
+def test_a_car_at_60_to_80_m_validates_in_the_camera_while_closing_at_30_mps():
+    """Seen from 78.5 m (the camera sits 1.5 m behind the bumper), valid 5 cycles later at
+    70 m in every draw. The paper's fixed 0.7 m limit is below the camera's own change of
+    range error there (about 1 m): its first valid range is spread down to 28 m."""
+    paper = PreprocessParams(period_s=CAMERA.period_s, mount_x_m=CAMERA.mount_x_m, drop_empty=False)
+    highway, literal = [], []
+    for seed in range(20):
+        highway.append(closing_car_tracks(highway_chain("camera", CAMERA), seed)[0])
+        literal.append(closing_car_tracks(paper, seed)[0])
+    assert min(highway) >= 68.0, highway
+    assert np.median(literal) < 55.0 and min(literal) < 40.0, literal
+
+
+def test_the_radar_validates_a_car_at_150_m():
+    model = RadarModel(RADAR, np.random.default_rng(3))
+    chain = TrackPreprocessor("radar", highway_chain("radar", RADAR))
+    for k in range(20):
+        frame = model.measure(k * 0.05, [SceneObject("car", "vehicle", 150.0 - k, 0.0, -20.0)])
+        tracks = chain.update(k * 0.05, frame)
+    assert any(abs(track.x_m - 131.0) < 2.0 for track in tracks)
+
+
+# --- point 2: no lateral extrapolation while bridging --------------------------------------
+
+
+def bridged_lateral(lateral_rate: bool) -> float:
+    """A pole track drifting 0.2 m per cycle toward the lane, then four lost frames."""
+    chain = TrackPreprocessor("radar", PreprocessParams(period_s=0.05, lateral_rate=lateral_rate))
+    for k in range(8):
+        x, y = 40.0 - 1.2 * k, -2.4 + 0.1 * k
+        frame = SensorFrame("radar", k * 0.05, k * 0.05, (Detection(3, x, y, -24.0),))
+        tracks = chain.update(k * 0.05, frame)
+    for k in range(8, 12):
+        tracks = chain.update(k * 0.05, None)
+    (track,) = tracks
+    assert track.predicted
+    return track.y_m
+
+
+def test_bridging_holds_the_lateral_position_under_the_highway_rule():
+    # the paper's Eq. (5): carried 4 x 0.1 m further toward the lane; highway: held
+    assert bridged_lateral(lateral_rate=True) == pytest.approx(-1.3)
+    assert bridged_lateral(lateral_rate=False) == pytest.approx(-1.7)
+
+
+# --- point 3: the Eq. (6) gate at range and by speed -----------------------------------------
+
+
+def test_a_stationary_pole_is_never_paired_with_a_moving_car():
+    pole = radar(229, 26.4, -1.7, vx=-23.9)
+    car = camera(132, 27.4, 0.05, vx=0.2)
+    params = FusionParams(highway=HIGHWAY)
+    assert math.isinf(gate_cost([pole], [car], params)[0, 0])
+    # the paper's Eq. (6) pairs them: D^2 = 1^2 / 1 + 1.75^2 / 0.49 = 7.2 < 9.21
+    assert gate_cost([pole], [car], FusionParams())[0, 0] < 9.21
+
+
+def test_the_gate_grows_with_the_cameras_range_error():
+    # a camera 3 m short at 28 m (2 sigma of its 5 % error): the paper's gate rejects the pair
+    lead, short = radar(1, 28.1, -0.7, vx=0.1), camera(92, 25.1, 0.05, vx=-1.0)
+    assert gate_cost([lead], [short], FusionParams())[0, 0] > 9.21
+    assert gate_cost([lead], [short], FusionParams(highway=HIGHWAY))[0, 0] < 9.21
+
+
+# --- point 4: radar-only confirmation ----------------------------------------------------------
+
+
+def confirm(y_m: float, vx_mps: float, cycles: int, x0: float = 150.0) -> RadarConfirmation:
+    confirmation = RadarConfirmation(HIGHWAY)
+    for k in range(cycles):
+        track = radar(5, x0 + (vx_mps * 0.05) * k, y_m, vx=vx_mps, t=0.05 * k)
+        confirmation.update(0.05 * k, [track], V_EGO)
+    return confirmation
+
+
+def test_a_car_standing_in_the_lane_is_confirmed_after_ten_cycles():
+    assert not confirm(0.3, -V_EGO, 9).evidence[5].confirmed
+    evidence = confirm(0.3, -V_EGO, 10).evidence[5]
+    assert evidence.confirmed and not evidence.movable
+
+
+def test_a_roadside_pole_is_never_confirmed():
+    assert not confirm(-3.0, -V_EGO, 200).evidence[5].confirmed
+    assert not confirm(-1.2, -V_EGO, 200).evidence[5].confirmed
+
+
+def test_a_moving_car_is_movable_after_three_cycles_and_stays_so_when_it_stops():
+    assert not confirm(-3.5, -4.0, 2).evidence[5].movable
+    confirmation = confirm(-3.5, -4.0, 3)  # 20 m/s: movable, in the next lane
+    assert confirmation.evidence[5].movable
+    confirmation.update(1.0, [radar(5, 140.0, -3.5, vx=-V_EGO, t=1.0)], V_EGO)
+    assert confirmation.evidence[5].confirmed
+
+
+def test_the_lateral_filter_weighs_near_readings_more():
+    confirmation = RadarConfirmation(HIGHWAY)
+    confirmation.update(0.0, [radar(5, 170.0, 2.0, vx=-V_EGO)], V_EGO)
+    confirmation.update(0.05, [radar(5, 20.0, 0.0, vx=-V_EGO, t=0.05)], V_EGO)
+    far, near = HIGHWAY.lateral_noise_sq(170.0), HIGHWAY.lateral_noise_sq(20.0)
+    prior = far + HIGHWAY.lateral_process_m2ps * 0.05
+    assert confirmation.evidence[5].y_m == pytest.approx(2.0 * near / (prior + near))
+    assert confirmation.evidence[5].y_m < 0.5  # three quarters of the way to the near reading
+    before = confirmation.evidence[5].y_m
+    confirmation.update(0.1, [radar(5, 20.0, 2.0, vx=-V_EGO, t=0.1, predicted=True)], V_EGO)
+    assert confirmation.evidence[5].y_m == before  # a bridged cycle is not a reading
+
+
+def test_fuse_highway_keeps_confirmed_radar_only_tracks_in_the_corridor_at_any_range():
+    params = FusionParams(highway=HIGHWAY)
+    tracks = [radar(1, 160.0, 0.2, -V_EGO), radar(2, 160.0, -3.0, -V_EGO), radar(3, 150.0, 0.1, -4)]
+    confirmation = RadarConfirmation(HIGHWAY)
+    for k in range(10):
+        shifted = [dataclasses.replace(t, t_s=0.05 * k) for t in tracks]
+        evidence = confirmation.update(0.05 * k, shifted, V_EGO)
+    objects = fuse_highway(tracks, (), params, evidence)
+    assert {o.key for o in objects} == {"r1", "r3"}
+    assert all(o.source == "radar" for o in objects)
+    assert fuse_highway(tracks, (), params, {}) == ()  # unconfirmed: nothing
+
+
+# --- point 5: camera duplicates ---------------------------------------------------------------
+
+
+def test_a_second_camera_track_of_the_fused_car_is_not_output():
+    params = FusionParams(highway=HIGHWAY)
+    objects = fuse_highway(
+        [radar(131, 28.0, -0.8, 0.0)],
+        [camera(131, 28.3, 0.1, 0.7), camera(132, 27.4, 0.05, 0.2)],
+        params,
+    )
+    assert [(o.source, o.key) for o in objects] == [("fused", "r131")]
+    person = camera(140, 27.0, -2.5, 0.0)  # beside the car: another object
+    objects = fuse_highway([radar(131, 28.0, -0.8, 0.0)], [camera(131, 28.3, 0.1), person], params)
+    assert [o.key for o in objects] == ["r131", "c140"]
+
+
+# --- point 6: the plausibility guard ------------------------------------------------------------
+
+
+def obj(key: int, x: float, vx: float = 0.0, t: float = 0.0) -> FusedObject:
+    return FusedObject(x_m=x, y_m=0.0, vx_mps=vx, source="radar", radar_id=key, t_s=t)
+
+
+def run_guard(frames) -> list[tuple[str | None, float | None, bool]]:
+    """Feed (objects, candidate) per 50 ms cycle; (key, gap, held) handed over."""
+    guard = TargetGuard(HIGHWAY)
+    out = []
+    for k, (objects, candidate) in enumerate(frames):
+        handed, held = guard.check(objects, candidate, 0.05 * k, V_EGO)
+        out.append((handed.key if handed else None, handed.x_m if handed else None, held))
+    return out
+
+
+def lead(k: int) -> FusedObject:
+    return obj(1, 28.0, 0.0, 0.05 * k)
+
+
+def test_a_one_cycle_jump_to_a_stationary_speed_is_not_handed_over():
+    frames = [([lead(k)], lead(k)) for k in range(5)]
+    phantom = dataclasses.replace(lead(5), vx_mps=-23.9)
+    frames += [([phantom], phantom)] + [([lead(k)], lead(k)) for k in range(6, 9)]
+    out = run_guard(frames)
+    assert out[5] == ("r1", pytest.approx(28.0), True)
+    assert [held for *_, held in out[6:]] == [False] * 3
+
+
+def test_a_jump_that_persists_is_accepted_once_it_is_consistent_with_itself():
+    frames = [([lead(k)], lead(k)) for k in range(5)]
+    frames += [([obj(1, 20.0, -5.0, 0.05 * k)], obj(1, 20.0, -5.0)) for k in range(5, 11)]
+    out = run_guard(frames)
+    held = [h for *_, h in out[5:]]
+    assert held == [True, True, False, False, False, False]  # 3 consistent cycles: real
+    assert out[-1][1] == 20.0
+
+
+def test_a_jump_that_is_never_consistent_is_accepted_after_the_hold_time():
+    frames = [([lead(k)], lead(k)) for k in range(5)]
+    flicker = [obj(1, 20.0 + 3.0 * (k % 2), -5.0 + 4.0 * (k % 2)) for k in range(5, 11)]
+    frames += [([f], f) for f in flicker]
+    held = [h for *_, h in run_guard(frames)[5:]]
+    # held for hold_s = 0.15 s, then accepted; the next flick is held, the one after continues
+    assert held == [True, True, True, False, True, False]
+
+
+def test_an_established_object_entering_the_path_is_handed_over_at_once():
+    # a car cutting in, output for three cycles beside the lead before it becomes nearest
+    cut_in = [obj(2, 15.0 - 0.05 * k * 2.0, -2.0) for k in range(8)]
+    frames = [([lead(k), cut_in[k]], lead(k)) for k in range(5)]
+    frames += [([lead(k), cut_in[k]], cut_in[k]) for k in range(5, 8)]
+    assert run_guard(frames)[5][0] == "r2" and not run_guard(frames)[5][2]
+
+
+def test_a_new_object_appearing_nearer_waits_and_a_vanished_target_coasts():
+    frames = [([lead(k)], lead(k)) for k in range(5)]
+    new = obj(9, 18.5, -23.9)
+    frames += [([lead(5), new], new), ([], None), ([], None), ([], None), ([], None)]
+    out = run_guard(frames)
+    assert out[5][:1] == ("r1",) and out[5][2]  # the pole-like newcomer is held off
+    assert [key for key, *_ in out[6:]] == ["r1", "r1", None, None]  # 0.15 s of coasting
+
+
+# --- the two phantom-braking mechanisms of issue 10, replayed -------------------------------
+
+
+def test_replay_a_pole_paired_with_a_duplicate_camera_track_240_s():
+    """Steady following at 24 m/s, t = 240.3 s of the 10-minute run: the lead's radar track
+    r131, a roadside pole r229 whose lateral reads -1.67 m, and two camera tracks of the lead
+    (c131 bridged after a failed step check, c132 newly valid). The paper's rule paired the
+    pole with c132 and handed over a stationary target 25.4 m ahead."""
+    radar_tracks = (radar(131, 27.96, -0.84, 0.04, t=1.0), radar(229, 26.42, -1.67, -23.89, t=1.0))
+    camera_tracks = (camera(131, 28.29, 0.14, 0.71, t=1.0), camera(132, 27.42, 0.05, 0.16, t=1.0))
+    paper = DecisionFusion(FusionParams()).update(1.0, radar_tracks, camera_tracks, 23.87)
+    assert paper is not None and paper.track_id == "r229" and paper.v_lead_mps < 1.0
+    fusion = DecisionFusion(FusionParams(highway=HIGHWAY))
+    target = fusion.update(1.0, radar_tracks, camera_tracks, 23.87)
+    assert target is not None and target.track_id == "r131"
+    assert target.v_lead_mps == pytest.approx(23.91, abs=0.05)
+
+
+def test_replay_a_bridged_pole_walking_into_the_lane_12_s():
+    """t = 12.25 s: a pole's radar track whose lateral reading rose 0.2 m per cycle (its
+    wander), lost for four frames, is carried by Eq. (5) with that slope into Eq. (8)'s box
+    (x < 20 m, |y| < 0.8 m): the paper's fusion keeps it, a stationary target 19.7 m ahead."""
+    outputs = {}
+    for lateral_rate in (True, False):
+        chain = TrackPreprocessor(
+            "radar", PreprocessParams(period_s=0.05, lateral_rate=lateral_rate)
+        )
+        for k in range(8):
+            detection = Detection(11, 33.0 - 1.2 * k, -2.9 + 0.22 * k, -24.0)
+            chain.update(0.05 * k, SensorFrame("radar", 0.05 * k, 0.05 * k, (detection,)))
+        for k in range(8, 12):
+            (outputs[lateral_rate],) = chain.update(0.05 * k, None)
+    paper = DecisionFusion(FusionParams()).update(0.6, (outputs[True],), (), V_EGO)
+    assert paper is not None and paper.gap_m < 20.0 and paper.v_lead_mps < 0.5
+    assert outputs[False].y_m == pytest.approx(-2.9 + 0.22 * 7)  # held at its last reading
+    highway = DecisionFusion(FusionParams(highway=HIGHWAY))
+    assert highway.update(0.6, (outputs[False],), (), V_EGO) is None
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"speed_gate_mps": 0.0},
+        {"stationary_half_width_m": -1.0},
+        {"stationary_confirm_cycles": 0},
+        {"hold_s": math.nan},
+    ],
+    ids=lambda c: next(iter(c)),
+)
+def test_invalid_highway_parameters_raise(changes):
+    with pytest.raises(ValueError):
+        dataclasses.replace(HIGHWAY, **changes)
