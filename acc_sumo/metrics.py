@@ -629,6 +629,15 @@ METRIC_INFO: dict[str, MetricInfo] = {
     "solver_fallbacks": MetricInfo("MPC solver fallbacks", "", "lower"),
     "solver_failures": MetricInfo("MPC solver failures", "", "lower"),
     "solver_holds": MetricInfo("MPC steps held at u(k-1) (both back-ends failed)", "", "lower"),
+    # Safety layer, fail-safes and faults (counted by the loop's blocks, not by run_metrics).
+    "steps_beyond_authority": MetricInfo("steps with the demand beyond authority", "", "lower"),
+    "tor_events": MetricInfo("takeover requests", "", "lower"),
+    "aeb_activations": MetricInfo("AEB braking activations", "", "lower"),
+    "fcw_time_s": MetricInfo("first forward collision warning", "s", None),
+    "invalid_input_steps": MetricInfo("steps with a NaN/inf input (held)", "", "lower"),
+    "stale_measurement_steps": MetricInfo("steps with a stale target (dropped)", "", "lower"),
+    "lost_targets": MetricInfo("targets lost in the path (fail-safe)", "", "lower"),
+    "faults_injected": MetricInfo("faults injected", "", None),
     # Soft limits: the MPC plan's slack, and every controller's applied trajectory.
     **{
         key: info

@@ -43,6 +43,17 @@ class _FaultySensorModel:
         self.v_ego_mps = 0.0
         self._last: SensorFrame | None = None
         self.last_frame_s = 0.0
+        self._ghost_at: tuple[float, float] | None = None
+
+    def _ghost(self, t_s: float, distance_m: float) -> SceneObject:
+        """A stationary phantom (a multipath or bridge reflection): it appears ``distance_m``
+        ahead and comes closer at the ego's speed, as a real stationary object would."""
+        if self._ghost_at is None:
+            self._ghost_at = (t_s, distance_m)
+        t_seen, x_seen = self._ghost_at
+        x_m = x_seen - self.v_ego_mps * (t_s - t_seen)
+        self._ghost_at = (t_s, x_m)
+        return SceneObject(GHOST_ID, "vehicle", x_m, 0.0, -self.v_ego_mps)
 
     def measure(self, t_s: float, objects: Sequence[SceneObject]) -> SensorFrame | None:
         if self.schedule.any_active(BLACKOUTS[self.sensor], t_s):
@@ -51,8 +62,9 @@ class _FaultySensorModel:
             return dataclasses.replace(self._last, t_s=t_s)
         ghost = self.schedule.active("ghost_target", t_s) if self.sensor == "radar" else None
         if ghost is not None:
-            distance = ghost.magnitude or GHOST_DEFAULT_DISTANCE_M
-            objects = [*objects, SceneObject(GHOST_ID, "vehicle", distance, 0.0, -self.v_ego_mps)]
+            objects = [*objects, self._ghost(t_s, ghost.magnitude or GHOST_DEFAULT_DISTANCE_M)]
+        else:
+            self._ghost_at = None
         frame = self.model.measure(t_s, objects)
         bias = self.schedule.active("radar_bias", t_s) if self.sensor == "radar" else None
         if frame is not None and bias is not None:

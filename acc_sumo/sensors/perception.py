@@ -76,6 +76,8 @@ class _SensorChain:
     tracks: tuple[Track, ...] = ()
     raw: list[tuple[float, float]] = field(default_factory=list)
     cycles: int = 0
+    frozen_frames: int = 0
+    _previous: tuple = ()
 
     def sample(self, t_s: float, objects: list[SceneObject]) -> None:
         """Take every measurement whose cycle time has come (at most one per control step)."""
@@ -90,11 +92,28 @@ class _SensorChain:
         updated = False
         while self.queue and self.queue[0][0] <= t_s + 1e-9:
             _due, cycle, frame = heapq.heappop(self.queue)
+            frame = self._unless_frozen(frame)
             self.tracks = self.preprocessor.update(cycle * self.period_s, frame)
             self.raw = self._raw_points(frame)
             self.cycles += 1
             updated = True
         return self.tracks if updated else None
+
+    def _unless_frozen(self, frame: SensorFrame | None) -> SensorFrame | None:
+        """A frame whose detections repeat the previous frame's to the bit is frozen data (real
+        measurements always carry noise): it is counted and treated as a lost frame, so the
+        chain bridges it and never takes it as fresh."""
+        if frame is None:
+            return None
+        empty = self.preprocessor.params.empty_speed_mps
+        seen = tuple(
+            (d.x_m, d.y_m, d.vx_mps) for d in frame.detections if abs(d.vx_mps - empty) > 1e-6
+        )
+        if seen and seen == self._previous:
+            self.frozen_frames += 1
+            return None
+        self._previous = seen
+        return frame
 
     def _raw_points(self, frame: SensorFrame | None) -> list[tuple[float, float]]:
         """The frame's non-empty detections in the vehicle frame (nothing if it was lost)."""
@@ -182,6 +201,8 @@ class FusedPerception:
         for chain in (self.radar, self.camera):
             for reason, count in chain.preprocessor.counts.items():
                 result[f"{chain.preprocessor.sensor}_{reason}"] = int(count)
+        for chain in (self.radar, self.camera):
+            result[f"{chain.preprocessor.sensor}_frozen_frames"] = chain.frozen_frames
         guard = self.fusion.guard
         result["target_implausible"] = guard.held if guard is not None else 0
         return result

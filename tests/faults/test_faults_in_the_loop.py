@@ -123,3 +123,72 @@ def test_a_ghost_with_ideal_sensing_replaces_a_farther_target():
     result = run_scenario(parse_scenario(data), SimulationSettings("dynamic", sensors="ideal"))
     window = _window(result.trace)
     assert (window["gap_meas_m"].iloc[:3] == 15.0).all()
+
+
+def test_a_sensors_blackout_with_fusion_never_accelerates_toward_the_lead():
+    result = _run(_following([_fault("sensors_blackout", duration_s=3.0)]))
+    _never_accelerates_toward_the_lead(result.trace, after_s=1.5)
+    assert result.metrics["lost_targets"] >= 1 and not result.metrics["collision"]
+
+
+def test_a_radar_blackout_leaves_the_camera_target_and_the_host_keeps_following():
+    result = _run(_following([_fault("radar_blackout", duration_s=3.0)]))
+    window = _window(result.trace)
+    assert (window["mode"] == "follow").mean() > 0.9
+    assert window["v_ego_mps"].max() <= 20.0 + 0.6  # the lead's speed, not the set speed
+    assert not result.metrics["collision"]
+
+
+def test_a_camera_blackout_leaves_the_radar_target():
+    result = _run(_following([_fault("camera_blackout", duration_s=3.0)]))
+    window = _window(result.trace)
+    assert window["gap_meas_m"].notna().mean() > 0.9
+    _never_accelerates_toward_the_lead(result.trace, after_s=0.0)
+
+
+@pytest.mark.parametrize("kind", ["radar_frozen", "camera_frozen"])
+def test_frozen_sensor_frames_are_detected_and_never_used_as_fresh(kind):
+    result = _run(_following([_fault(kind, duration_s=3.0)]))
+    sensor = kind.split("_")[0]
+    assert result.metrics[f"dropped_{sensor}_frozen_frames"] >= 30
+    _never_accelerates_toward_the_lead(result.trace, after_s=1.0)
+    assert not result.metrics["collision"]
+
+
+def test_a_radar_bias_with_fusion_shifts_the_fused_gap():
+    result = _run(_following([_fault("radar_bias", magnitude=2.0)]))
+    window = _window(result.trace)
+    error = (window["gap_meas_m"] - window["gap_m"]).iloc[5:].median()
+    assert 1.2 < error < 2.3  # Eq. 7 weighs the radar 0.8 (the camera is unbiased)
+
+
+def test_a_latency_spike_with_fusion_delays_the_measurement():
+    """The lead brakes while both sensors deliver 0.3 s late: the measured gap lags the
+    closing true gap by about the closing speed times the delay (0.1 m here)."""
+    braking = [[0.0, 20.0], [START, 20.0], [START + 3.0, 14.0]]
+
+    def error(faults):
+        trace = _run(_following(faults, lead_profile=braking)).trace
+        late = trace[(trace["t_s"] > START + 0.5) & (trace["t_s"] < START + DURATION)]
+        return (late["gap_meas_m"] - late["gap_m"]).mean()
+
+    assert error([_fault("latency_spike", magnitude=0.3)]) - error([]) > 0.08
+
+
+GHOST_IGNORED_UP_TO_S = 0.5
+"""A ghost lasting up to this long (the highway rule's 10-cycle confirmation of a stationary
+radar object) makes the ACC brake not at all; a longer one is, to the radar, a stopped car."""
+
+
+@pytest.mark.parametrize("controller", ["lqr", "dynamic"])
+def test_a_short_ghost_target_produces_no_braking(controller):
+    data = {
+        "title": "ghost on a free road",
+        "duration_s": 14.0,
+        "ego": {"speed_mps": 25.0, "set_speed_mps": 25.0},
+        "faults": [_fault("ghost_target", duration_s=GHOST_IGNORED_UP_TO_S, magnitude=40.0)],
+    }
+    result = _run(data, controller)
+    window = _window(result.trace, after_s=2.0)
+    assert window["a_des_mps2"].min() >= -0.1
+    assert result.metrics["phantom_brake_events"] == 0
