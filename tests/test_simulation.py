@@ -9,6 +9,7 @@ import pytest
 from shipped_runs import SCENARIOS, SHIPPED, shipped_run
 
 from acc_sumo.controller import PRESETS
+from acc_sumo.controller.acc import AccParams
 from acc_sumo.controller.lqr import LqrParams, lqr_gain
 from acc_sumo.controller.model import FollowingModelParams
 from acc_sumo.controller.spacing import SpacingParams
@@ -176,3 +177,25 @@ def test_soft_limit_bounds_are_the_runs_mpc_parameters(monkeypatch):
 def shipped_run_fresh(relative: str, controller: str):
     scenario = load_scenario(SCENARIOS / relative)
     return run_scenario(scenario, SimulationSettings(controller=controller, sensors="ideal"))
+
+
+DOCUMENTED_TRANSFER_JERK_MPS3 = 10.0
+"""``AccParams.transfer_jerk_mps3`` as its docstring documents it."""
+
+
+@pytest.mark.parametrize("sensors", ["ideal", "fusion"])
+@pytest.mark.parametrize("controller", ["lqr", "constant", "dynamic"])
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_mode_switches_are_bumpless(path, controller, sensors):
+    """At every CC/FC switch, and while the transfer lasts, the command moves by at most the
+    documented transfer jerk times the step (issue 12)."""
+    trace = shipped_run(f"{path.parent.name}/{path.name}", controller, sensors).trace
+    assert AccParams().transfer_jerk_mps3 == DOCUMENTED_TRANSFER_JERK_MPS3
+    limit = DOCUMENTED_TRANSFER_JERK_MPS3 * 0.05 + 1e-9
+    command = trace["a_demand_mps2"]
+    step = command.diff().abs()
+    step.iloc[0] = abs(command.iloc[0])  # the ACC starts from a zero command, in cruise
+    switched = trace["mode"] != trace["mode"].shift(fill_value="cruise")
+    at_switch = step[switched]
+    assert (at_switch <= limit).all(), at_switch.max()
+    assert (step[trace["mode_transfer"] == 1] <= limit).all()

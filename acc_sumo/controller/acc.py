@@ -31,7 +31,7 @@ class AccParams:
     """The host counts as standing below this speed."""
     standstill_release_mps: float = 0.5
     """The target counts as pulling away above this speed."""
-    transfer_jerk_mps3: float = math.inf  # TEMP-BUMPLESS: 10.0 once the golden are regenerated
+    transfer_jerk_mps3: float = 10.0
     """Bumpless transfer (not in the paper): across a CC/FC mode switch ``a_des`` moves from
     the last command toward the new mode's law by at most this rate, until the two meet; then
     the law acts unchanged. 10 m/s^3 (0.5 m/s^2 per 50 ms step) is twice ISO 15622's
