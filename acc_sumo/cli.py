@@ -24,13 +24,32 @@ class UserInputError(Exception):
     """A problem with what the user gave us; reported as one line, exit code 2."""
 
 
-def _prepare_out_dir(path: Path) -> Path:
-    """Create ``path`` and check it is writable, before any simulation time is spent."""
+def _prepare_out_dir(
+    path: Path, command: str | None = None, force: bool = False, override: str = "--force"
+) -> Path:
+    """Create ``path`` and check it is writable, before any simulation time is spent.
+
+    With ``command``, the output-folder rule of :mod:`acc_sumo.studies.output` applies first: a
+    non-empty folder that ``command`` did not make is refused unless ``force`` (``override``
+    names the options that allow it, for the message), and a folder it makes is marked.
+    """
+    from acc_sumo.studies.output import FolderRefused, check_output_folder, mark_output_folder
+
+    if command is not None:
+        try:
+            check_output_folder(path, command, force)
+        except FolderRefused as refused:
+            raise UserInputError(
+                f"--out {path}: {refused}; choose a new or empty folder, or pass {override} to "
+                "write there anyway (files of other names are kept)"
+            ) from None
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / ".write-test"
         probe.write_text("")
         probe.unlink()
+        if command is not None:
+            mark_output_folder(path, command)
     except OSError as error:
         reason = error.strerror or str(error)
         raise UserInputError(f"--out {path}: cannot write there ({reason})") from None
@@ -38,11 +57,13 @@ def _prepare_out_dir(path: Path) -> Path:
 
 
 def _command_run(args: argparse.Namespace) -> int:
+    from acc_sumo.studies.output import portable_path
+
     scenario = load_scenario(args.scenario)
     out_default = Path("results") / f"{Path(args.scenario).stem}_{args.controller}"
-    out = _prepare_out_dir(Path(args.out) if args.out else out_default)
     if args.weights is not None and args.controller != "constant":
         raise UserInputError("--weights sets the constant MPC's weights: use --controller constant")
+    out = _prepare_out_dir(Path(args.out) if args.out else out_default, "run", args.force)
     settings = SimulationSettings(
         controller=args.controller,
         sensors=args.sensors,
@@ -75,8 +96,9 @@ def _command_run(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    metrics = {"scenario_file": str(args.scenario), **result.metrics}
-    result.write(out, {"scenario_file": str(args.scenario)})
+    source = {"scenario_file": portable_path(args.scenario, Path.cwd(), out)}
+    metrics = {**source, **result.metrics}
+    result.write(out, source)
     copy = out / "scenario.toml"
     if not (copy.exists() and copy.samefile(args.scenario)):
         shutil.copyfile(args.scenario, copy)
@@ -210,7 +232,7 @@ def _command_compare(args: argparse.Namespace) -> int:
         )
     for path in args.scenarios:
         load_scenario(path)  # every file checked before any simulation time is spent
-    out = _prepare_out_dir(Path(args.out))
+    out = _prepare_out_dir(Path(args.out), "compare", args.force)
     return compare_main(
         [Path(p) for p in args.scenarios],
         controllers,
@@ -225,7 +247,7 @@ def _command_paper(args: argparse.Namespace) -> int:
     from acc_sumo.studies.paper import run_paper
     from acc_sumo.studies.progress import ProgressBar
 
-    out = _prepare_out_dir(Path(args.out))
+    out = _prepare_out_dir(Path(args.out), "paper", args.force)
     try:
         report = run_paper(
             out,
@@ -239,25 +261,38 @@ def _command_paper(args: argparse.Namespace) -> int:
 
 
 def _command_batch(args: argparse.Namespace) -> int:
-    from acc_sumo.studies.batch import BatchError, batch_main
+    from acc_sumo.studies.batch import BatchError, BatchInterrupted, batch_main
     from acc_sumo.studies.progress import ProgressBar
 
     if args.workers is not None and args.workers < 1:
         raise UserInputError(f"--workers must be at least 1, got {args.workers}")
-    out = _prepare_out_dir(Path(args.out))
+    out = _prepare_out_dir(
+        Path(args.out), "batch", args.force or args.resume, override="--resume or --force"
+    )
+    progress = None if args.quiet else ProgressBar("batch", disable=False)
     try:
-        return batch_main(
-            Path(args.sweep),
-            out,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            resume=args.resume,
-            retry_failed=args.retry_failed,
-            traces=args.traces,
-            progress=None if args.quiet else ProgressBar("batch", disable=False),
-        )
+        try:
+            return batch_main(
+                Path(args.sweep),
+                out,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                retry_failed=args.retry_failed,
+                traces=args.traces,
+                progress=progress,
+            )
+        finally:
+            if progress is not None:
+                progress.close()  # a bar cut short ends before the line below
     except BatchError as error:
         raise UserInputError(str(error)) from None
+    except BatchInterrupted as stopped:
+        print(f"acc-sumo: {stopped}", file=sys.stderr)
+        return stopped.exit_code
+    except KeyboardInterrupt:  # while the sweep file was read: nothing ran yet
+        print("acc-sumo: interrupted before any run started", file=sys.stderr)
+        return 130
 
 
 def _command_summarize(args: argparse.Namespace) -> int:
@@ -313,6 +348,12 @@ def _add_run_parser(commands: argparse._SubParsersAction) -> None:
         action="store_true",
         help="production behaviour: never exceed the set speed while following "
         "(the paper's FC mode may)",
+    )
+    run.add_argument(
+        "--force",
+        action="store_true",
+        help="write into DIR even if it holds files acc-sumo did not write there, or another "
+        "command's outputs (files of other names are kept)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     run.set_defaults(handler=_command_run)
@@ -404,6 +445,12 @@ def _add_compare_parser(commands: argparse._SubParsersAction) -> None:
         default="results/compare",
         help="output folder (default: %(default)s)",
     )
+    comparison.add_argument(
+        "--force",
+        action="store_true",
+        help="write into DIR even if it holds files acc-sumo did not write there, or another "
+        "command's outputs (files of other names are kept)",
+    )
     comparison.add_argument("--quiet", action="store_true", help="no progress bar")
     comparison.set_defaults(handler=_command_compare)
 
@@ -424,6 +471,12 @@ def _add_paper_parser(commands: argparse._SubParsersAction) -> None:
         metavar="DIR",
         default=None,
         help="folder of the project's scenario files (default: ./scenarios)",
+    )
+    paper.add_argument(
+        "--force",
+        action="store_true",
+        help="write into DIR even if it holds files acc-sumo did not write there, or another "
+        "command's outputs (files of other names are kept)",
     )
     paper.add_argument("--quiet", action="store_true", help="no progress bar")
     paper.set_defaults(handler=_command_paper)
@@ -464,6 +517,12 @@ def _add_batch_parser(commands: argparse._SubParsersAction) -> None:
         "--traces",
         action="store_true",
         help="also save every run's trace as DIR/traces/<key>.parquet",
+    )
+    batch.add_argument(
+        "--force",
+        action="store_true",
+        help="write into DIR even if it holds files acc-sumo did not write there, or another "
+        "command's outputs (files of other names are kept; --resume allows it too)",
     )
     batch.add_argument("--quiet", action="store_true", help="no progress bar")
     batch.set_defaults(handler=_command_batch)

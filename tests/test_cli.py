@@ -209,11 +209,14 @@ def test_version_is_printed(capsys):
     assert capsys.readouterr().out.startswith("acc-sumo ")
 
 
-def test_run_into_the_scenarios_own_folder(tmp_path):
-    """``run D/scenario.toml --out D`` writes its outputs and keeps the scenario file."""
+def test_run_into_the_scenarios_own_folder(tmp_path, capsys):
+    """``run D/scenario.toml --out D`` writes its outputs and keeps the scenario file (with
+    ``--force``: D holds a file acc-sumo did not write, the scenario)."""
     scenario = tmp_path / "scenario.toml"
     scenario.write_text(VALID)
-    assert main(["run", str(scenario), "--out", str(tmp_path), "--quiet"]) == 0
+    assert main(["run", str(scenario), "--out", str(tmp_path), "--quiet"]) == 2
+    assert "acc-sumo did not write (scenario.toml)" in capsys.readouterr().err
+    assert main(["run", str(scenario), "--out", str(tmp_path), "--quiet", "--force"]) == 0
     assert scenario.read_text() == VALID
     assert (tmp_path / "trace.parquet").exists() and (tmp_path / "metrics.json").exists()
 

@@ -37,14 +37,11 @@ TITLES: dict[str, str] = {
     "w_a": "weight factor w_a",
 }
 """Panel title of each fuzzy variable."""
-SURFACE_VIEWS: dict[str, tuple[float, float]] = {
-    "w_d": (28.0, 45.0),
-    "w_v": (28.0, 45.0),
-    "w_a": (28.0, -135.0),
-}
-"""``(elevation, azimuth)`` [deg] of each output surface: seen from the corner where it is low, so
-its rise is in view (``w_d``, ``w_v`` rise towards negative ``dd``/``dv``, ``w_a`` towards
-positive ``dv``)."""
+SURFACE_VIEW: tuple[float, float] = (28.0, -60.0)
+"""``(elevation, azimuth)`` [deg] of every output surface, the same for all three so their
+axes read alike (``dd`` increasing to the right, ``dv`` away from the viewer; matplotlib's and
+MATLAB's default orientation): the rise of ``w_d`` towards negative ``dd`` and of ``w_a`` towards
+positive ``dv`` are both in view."""
 SET_COLOURS: tuple[str, ...] = ("#1f77b4", "#2ca02c", "#7f7f7f", "#ff7f0e", "#d62728")
 """Line colour of the sets of a variable, from the most negative/tiny to the most positive/large."""
 
@@ -143,7 +140,7 @@ def surfaces_figure(params: FuzzyParams | None = None, grid: int = 61) -> Figure
         ax.set_ylabel(AXIS_LABELS["dv"], labelpad=6)
         ax.set_zlabel(AXIS_LABELS[variable], labelpad=6)
         ax.set_title(variable, fontsize=13, pad=0)
-        ax.view_init(*SURFACE_VIEWS[variable])
+        ax.view_init(*SURFACE_VIEW)
         ax.set_box_aspect(None, zoom=0.88)
     fig.suptitle("Fuzzy weight scheduler: output surfaces (cf. paper Fig. 4)")
     fig.subplots_adjust(left=0.03, right=0.99, bottom=0.03, top=0.93, wspace=0.12)

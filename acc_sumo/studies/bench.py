@@ -30,7 +30,8 @@ STATE_RANGES = {
     "Q_v": (0.0, 5.0),
     "Q_a": (0.0, 5.0),
 }
-"""Sampling ranges: the fuzzy universes and output ranges (SPEC section 6) and plausible states."""
+"""Sampling ranges: the fuzzy universes and output ranges (``acc_sumo.controller.fuzzy``) and
+plausible states."""
 
 
 def exact_first_move(data: QpData, tol: float = 1e-10) -> float:

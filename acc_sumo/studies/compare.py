@@ -17,6 +17,7 @@ and the other runs go on.
 from __future__ import annotations
 
 import math
+import re
 import shutil
 import sys
 import traceback
@@ -28,8 +29,15 @@ import pandas as pd
 from acc_sumo.metrics import METRIC_INFO, SUMMARY_KEYS
 from acc_sumo.scenario import Scenario, load_scenario
 from acc_sumo.simulation import RunResult, SimulationSettings, run_scenario
+from acc_sumo.studies.output import portable_path
 from acc_sumo.studies.progress import Progress
 
+PAPER_SENSING: dict[str, str] = {"simulation": "ideal", "experiment": "fusion"}
+"""The sensing of the paper's results per preset: its simulations (Fig. 7, 8; ``simulation``
+preset) had no sensor models, its vehicle experiments (Fig. 10-13, Table 3; ``experiment``
+preset) used the radar and camera."""
+PAPER_MENTION = re.compile(r"\s*\(paper ((?:Fig|Table)\.? [^)]*)\)")
+"""A scenario title's ``(paper Fig. 7)``: the scenario sets up that figure of the paper."""
 DECIMALS = 3
 """Decimals of the numbers in ``comparison.md`` (the best mark compares the shown values)."""
 FAILED_CELL = "*failed*"
@@ -65,11 +73,14 @@ class ScenarioComparison:
     """Folder name under ``out`` (the scenario file's stem)."""
     scenario_file: Path
     title: str
+    """Title of the figure and the table (:func:`run_title`)."""
     runs: dict[str, RunOutcome] = field(default_factory=dict)
     """Per controller, in the order asked for."""
     table: pd.DataFrame | None = None
     """``comparison.csv`` as a table."""
     directory: Path | None = None
+    shown_file: str = ""
+    """``scenario_file`` as the written files give it (relative, :func:`portable_path`)."""
 
     @property
     def csv_path(self) -> Path:
@@ -125,10 +136,31 @@ def _folder_names(paths: list[Path]) -> list[str]:
     return names
 
 
+def run_title(scenario: Scenario, sensors: str) -> str:
+    """A title for figures and tables of runs of ``scenario`` with ``sensors``.
+
+    A scenario title's ``(paper Fig. 7)`` stays only when the runs reproduce that figure:
+    the scenario's preset is one of the paper's and the sensing is the one the paper's figure
+    used (:data:`PAPER_SENSING`). Otherwise the title says that only the scenario is the
+    paper's, and which sensors ran: ``Cut-in at 7 s (scenario of paper Fig. 7, fusion sensors;
+    the paper's figure has ideal sensing)``.
+    """
+    mention = PAPER_MENTION.search(scenario.title)
+    paper_sensing = PAPER_SENSING.get(scenario.preset)
+    if mention is None:
+        return f"{scenario.title} ({sensors} sensors)"
+    if sensors == paper_sensing:
+        return f"{scenario.title}, {sensors} sensors"
+    base = PAPER_MENTION.sub("", scenario.title)
+    paper = f"; the paper's figure has {paper_sensing} sensing" if paper_sensing else ""
+    return f"{base} (scenario of paper {mention.group(1)}, {sensors} sensors{paper})"
+
+
 def _run_one(
-    scenario: Scenario, scenario_file: Path, settings: SimulationSettings, directory: Path
+    scenario: Scenario, scenario_file: str, settings: SimulationSettings, directory: Path
 ) -> RunOutcome:
-    """One run written to ``directory``; an exception is caught and recorded."""
+    """One run written to ``directory``; an exception is caught and recorded.
+    ``scenario_file`` is the scenario's path as ``metrics.json`` gives it."""
     outcome = RunOutcome(controller=settings.controller, directory=directory)
     directory.mkdir(parents=True, exist_ok=True)
     for stale in (RunResult.TRACE_FILE, RunResult.METRICS_FILE, "error.txt"):
@@ -140,7 +172,7 @@ def _run_one(
         (directory / "error.txt").write_text(traceback.format_exc())
         return outcome
     outcome.trace = result.trace
-    source = {"scenario_file": str(scenario_file)}
+    source = {"scenario_file": scenario_file}
     outcome.metrics = {**source, **result.metrics}  # as metrics.json has it
     result.write(directory, source)
     return outcome
@@ -216,7 +248,7 @@ def comparison_markdown(comparison: ScenarioComparison, table: pd.DataFrame) -> 
     lines = [
         f"# {comparison.title}",
         "",
-        f"Scenario file: `{comparison.scenario_file}`. "
+        f"Scenario file: `{comparison.shown_file or comparison.scenario_file}`. "
         "**Bold**: the best value of the row (`better`: which direction is better).",
         "",
         "| metric | label | unit | better | " + " | ".join(controllers) + " |",
@@ -228,7 +260,7 @@ def comparison_markdown(comparison: ScenarioComparison, table: pd.DataFrame) -> 
         lines += ["", "Failed runs:", ""]
         lines += [
             f"- `{run.controller}`: {_format(run.error)} (traceback: "
-            f"`{run.directory / 'error.txt'}`)"
+            f"`{portable_path(run.directory / 'error.txt', comparison.directory)}`)"
             for run in failed
         ]
     return "\n".join(lines) + "\n"
@@ -258,6 +290,8 @@ def compare(
     settings: SimulationSettings | None = None,
     *,
     progress: Progress | None = None,
+    project: Path | None = None,
+    summary: bool = True,
 ) -> ComparisonResult:
     """Run every (scenario, controller) pair in turn and write the comparison (module docstring).
 
@@ -266,14 +300,22 @@ def compare(
     done, labelled ``<scenario> / <controller>``. All scenario files are loaded first, so a
     malformed one raises :class:`~acc_sumo.scenario.ScenarioError` before any simulation time
     is spent. An exception inside a run is recorded in its :class:`RunOutcome` and never stops
-    the others.
+    the others. The written files name the scenario files relative to ``project`` (default:
+    the current folder) when inside it, else relative to ``out_dir``. ``summary=False`` leaves
+    out ``summary.csv`` (the paper's report is its own summary).
     """
     settings = settings or SimulationSettings()
     out_dir = Path(out_dir)
     paths = [Path(p) for p in scenario_paths]
     scenarios = [load_scenario(path) for path in paths]
     comparisons = {
-        name: ScenarioComparison(name, path, scenario.title, directory=out_dir / name)
+        name: ScenarioComparison(
+            name,
+            path,
+            run_title(scenario, settings.sensors),
+            directory=out_dir / name,
+            shown_file=portable_path(path, project or Path.cwd(), out_dir / name),
+        )
         for name, path, scenario in zip(_folder_names(paths), paths, scenarios, strict=True)
     }
     pairs = [
@@ -286,19 +328,20 @@ def compare(
     for done, (comparison, scenario, controller) in enumerate(pairs, start=1):
         comparison.runs[controller] = _run_one(
             scenario,
-            comparison.scenario_file,
+            comparison.shown_file,
             replace(settings, controller=controller),
             comparison.directory / controller,
         )
         if progress is not None:
             progress(done, len(pairs), f"{comparison.name} / {controller}")
-    summary = _write_tables(comparisons, out_dir)
+    table = _write_tables(comparisons, out_dir if summary else None)
     _draw_figures(comparisons)
-    return ComparisonResult(out_dir=out_dir, scenarios=comparisons, summary=summary)
+    return ComparisonResult(out_dir=out_dir, scenarios=comparisons, summary=table)
 
 
-def _write_tables(comparisons: dict[str, ScenarioComparison], out_dir: Path) -> pd.DataFrame:
-    """Each scenario's ``scenario.toml``, ``comparison.csv`` and ``.md``; ``summary.csv``."""
+def _write_tables(comparisons: dict[str, ScenarioComparison], out_dir: Path | None) -> pd.DataFrame:
+    """Each scenario's ``scenario.toml``, ``comparison.csv`` and ``.md``; ``summary.csv`` in
+    ``out_dir`` (``None``: not written)."""
     summary_rows: list[dict] = []
     for comparison in comparisons.values():
         comparison.directory.mkdir(parents=True, exist_ok=True)
@@ -309,8 +352,9 @@ def _write_tables(comparisons: dict[str, ScenarioComparison], out_dir: Path) -> 
         comparison.markdown_path.write_text(comparison_markdown(comparison, table))
         summary_rows += _summary_rows(comparison, table)
     summary = pd.DataFrame(summary_rows, columns=["scenario", "controller", "metric", "value"])
-    out_dir.mkdir(parents=True, exist_ok=True)
-    summary.to_csv(out_dir / "summary.csv", index=False)
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        summary.to_csv(out_dir / "summary.csv", index=False)
     return summary
 
 
@@ -332,7 +376,8 @@ def compare_main(
     solver: str | None = None,
     progress: Progress | None = None,
 ) -> int:
-    """Command-line front end of :func:`compare`: prints what was written.
+    """Command-line front end of :func:`compare`: prints each run's outcome and what was
+    written.
 
     Returns 0, or 1 if any run failed (the others' results are written all the same).
     """
@@ -342,7 +387,7 @@ def compare_main(
         print(f"{comparison.name}: {comparison.title}")
         for name, run in comparison.runs.items():
             where = run.directory / (RunResult.TRACE_FILE if run.ok else "error.txt")
-            print(f"  {name:<10} {'ok' if run.ok else 'FAILED: ' + run.error}  ({where})")
+            print(f"  {name:<10} {outcome_text(run)}  ({where})")
         print(
             f"  wrote {comparison.csv_path}, {comparison.markdown_path.name} and "
             f"{comparison.figure_path.name}"
@@ -353,3 +398,21 @@ def compare_main(
         print(f"{len(failures)} run(s) failed", file=sys.stderr)
         return 1
     return 0
+
+
+def outcome_text(run: RunOutcome) -> str:
+    """How a run ended, in a few words: ``FAILED: <error>``, ``COLLIDED with cutin at t =
+    9.35 s``, or ``no collision, ended by end (20.00 s)``."""
+    if not run.ok:
+        return f"FAILED: {run.error}"
+    metrics = run.metrics
+    if metrics.get("collision"):
+        who = metrics.get("collision_with") or "the target"
+        when = metrics.get("collision_t_s")
+        at = f" at t = {when:.2f} s" if isinstance(when, int | float) else ""
+        return f"COLLIDED with {who}{at}"
+    ended = metrics.get("ended_by")
+    sim_s = metrics.get("sim_time_s")
+    how = f", ended by {ended}" if ended else ""
+    time_s = f" ({sim_s:.2f} s simulated)" if isinstance(sim_s, int | float) else ""
+    return f"no collision{how}{time_s}"

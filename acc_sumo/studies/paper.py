@@ -27,7 +27,8 @@ from acc_sumo.metrics import METRIC_INFO, PAPER_TABLE3_KEYS
 from acc_sumo.scenario import load_scenario
 from acc_sumo.sensors.preprocess import PreprocessParams
 from acc_sumo.simulation import SimulationSettings, run_scenario
-from acc_sumo.studies.compare import compare
+from acc_sumo.studies.compare import compare, run_title
+from acc_sumo.studies.output import portable_path
 from acc_sumo.studies.progress import Progress
 
 SOURCE_ROOT = Path(__file__).resolve().parents[2]
@@ -59,7 +60,7 @@ MPC_CONTROLLERS = ("constant", "dynamic")
 NAMES = {"lqr": "LQR", "constant": "constant MPC", "dynamic": "dynamic MPC"}
 """Each controller in the report's prose."""
 
-PAPER_FIG7 = {  # SPEC section 10, as printed
+PAPER_FIG7 = {  # the paper's Sec. 5.1 text on Fig. 7, as printed
     "max_decel_mps2": {"lqr": -4.4, "constant": -4.0, "dynamic": -5.5},
     "min_gap_m": {"lqr": 8.2, "constant": 8.4, "dynamic": 10.4},
 }
@@ -160,7 +161,7 @@ class Check:
 
 @dataclass(frozen=True)
 class Claim:
-    """One of the paper's qualitative claims (SPEC section 10): all its checks must hold."""
+    """One of the paper's qualitative claims (its Sec. 5 and 6): all its checks must hold."""
 
     case: str
     """The paper's figure or table, with its subject."""
@@ -372,7 +373,12 @@ class PaperRuns:
 
 def _run_comparison(case: ComparisonCase, folder: Path, out: Path, runs: PaperRuns) -> None:
     result = compare(
-        [folder / case.scenario], list(CONTROLLERS), out, SimulationSettings(sensors=case.sensors)
+        [folder / case.scenario],
+        list(CONTROLLERS),
+        out,
+        SimulationSettings(sensors=case.sensors),
+        project=folder.parent,
+        summary=False,
     )
     comparison = result.scenarios[case.stem]
     runs.titles[case.key] = comparison.title
@@ -387,12 +393,16 @@ def _run_fuzzy(folder: Path, out: Path, runs: PaperRuns) -> None:
 
 
 def _run_fusion(folder: Path, out: Path, runs: PaperRuns) -> None:
-    from acc_sumo.figures.fusion import plot_fusion
+    from acc_sumo.figures.fusion import FusionGates, plot_fusion
 
     crossing = load_scenario(folder / FUSION_SCENARIO)
-    result = run_scenario(crossing, SimulationSettings(controller="dynamic"))
-    result.write(out / "person_crossing")
-    plot_fusion(result.trace, out / "fig10_11_fusion.png", crossing.title)
+    settings = SimulationSettings(controller="dynamic")
+    result = run_scenario(crossing, settings)
+    source = portable_path(folder / FUSION_SCENARIO, folder.parent, out / "person_crossing")
+    result.write(out / "person_crossing", {"scenario_file": source})
+    title = run_title(crossing, settings.sensors)
+    gates = FusionGates.of(crossing.sensors)
+    plot_fusion(result.trace, out / "fig10_11_fusion.png", title, gates)
     runs.titles["fusion"], runs.numbers["fusion"] = crossing.title, result.metrics
 
 
@@ -406,7 +416,7 @@ def _run_fig12(folder: Path, out: Path, runs: PaperRuns) -> None:
         settings = SimulationSettings(controller="constant", constant_weights=weights)
         result = run_scenario(scenario, settings)
         traces[f"constant {label}"], metrics[label] = result.trace, result.metrics
-    plot_comparison(traces, out / "fig12_weights.png", scenario.title)
+    plot_comparison(traces, out / "fig12_weights.png", run_title(scenario, settings.sensors))
     (out / "fig12_metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     runs.titles["fig12"], runs.numbers["fig12"] = scenario.title, metrics
 
@@ -439,7 +449,6 @@ def run_paper(out: Path, progress: Progress | None = None, scenarios: Path | Non
         step(folder, out, runs)
         if progress is not None:
             progress(done, total, name)
-    (out / "summary.csv").unlink(missing_ok=True)  # per-scenario tables are the record
     report = write_report(out, runs, folder.parent)
     if progress is not None:
         progress(total, total, "report")
@@ -630,9 +639,10 @@ def _why_mpc_magnitudes(runs: PaperRuns) -> str | None:
         f"m/s^2 acceleration limit in up to {shown(100 * max(u_active))} % (each comparison "
         f"table's `soft_*` rows). So the constant and dynamic MPCs "
         f"{' and '.join(verb for verb, _ in harder)} harder than the paper prints "
-        f"({FIG8.figure}, ours against the paper's: {peaks}). An independent study (SPEC "
-        "section 12) reached the paper's magnitudes only with much costlier soft limits; we "
-        "keep the paper's printed weights and report the difference."
+        f"({FIG8.figure}, ours against the paper's: {peaks}). An independent "
+        "re-implementation of the paper's equations, made before this one and not part of "
+        "this repository, reached the paper's magnitudes only with much costlier soft limits; "
+        "we keep the paper's printed weights and report the difference."
     )
 
 
@@ -703,7 +713,8 @@ def _why_table3_distance(runs: PaperRuns) -> str | None:
         f"{shown(max(abs(gap - standstill_m) for gap in gaps.values()))} m of the standstill "
         f"distance l = {standstill_m:g} m (min gap {_span(list(gaps.values()))} m), so the "
         f"paper's larger dynamic-MPC margin ({shown(paper['dynamic'])} m against {others} m) "
-        "does not appear (SPEC section 12 found the same on an ideal plant)."
+        "does not appear (an independent re-implementation of the paper's equations, on an "
+        "ideal plant, found the same)."
     )
 
 

@@ -45,11 +45,12 @@ def traces() -> dict[str, pd.DataFrame]:
 
 @pytest.fixture
 def batch_results() -> pd.DataFrame:
-    """A batch's results table: 3 controllers x 4 lead speeds x 2 samples, one failed run."""
+    """A batch's results table: 3 controllers x 4 lead speeds (the grid) x 2 samples (a random
+    initial gap, the same in every grid point), one failed run, no collision."""
     rng = np.random.default_rng(1)
     rows = []
     for controller in ("lqr", "constant", "dynamic"):
-        for speed in (11.0, 13.0, 15.0, 17.0):
+        for grid_index, speed in enumerate((11.0, 13.0, 15.0, 17.0)):
             for sample in (0, 1):
                 rows.append(
                     {
@@ -57,7 +58,10 @@ def batch_results() -> pd.DataFrame:
                         "controller": controller,
                         "status": "ok",
                         "param.sample": sample,
+                        "param.grid_index": grid_index,
                         "param.vehicles[0].speed_mps": speed,
+                        "param.vehicles[0].gap_m": (31.5, 27.25)[sample],
+                        "collision": False,
                         "min_gap_m": speed / 2 + rng.normal(),
                         "min_ttc_s": None if speed > 15 else 3.0 + rng.normal(),
                         "max_decel_mps2": -2.0 + rng.normal(),

@@ -67,3 +67,11 @@ def test_writes_a_png(tmp_path, plot, kwargs):
     width = int.from_bytes(data[16:20], "big")
     height = int.from_bytes(data[20:24], "big")
     assert width >= 800 and height >= 400, (width, height)
+
+
+def test_the_three_surfaces_share_one_orientation():
+    figure = surfaces_figure(grid=5)
+    views = {(axes.elev, axes.azim, axes.roll) for axes in figure.axes}
+    assert len(views) == 1, views
+    for axes in figure.axes:  # dd increases to the right, dv away from the viewer, alike
+        assert axes.get_xlim()[0] < axes.get_xlim()[1] and axes.get_ylim()[0] < axes.get_ylim()[1]

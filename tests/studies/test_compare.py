@@ -11,6 +11,7 @@ from shipped_runs import SCENARIOS
 
 import acc_sumo.controller as controller_module
 from acc_sumo.metrics import METRIC_INFO, SUMMARY_KEYS
+from acc_sumo.scenario import load_scenario
 from acc_sumo.simulation import SimulationSettings
 from acc_sumo.studies.compare import (
     FAILED_CELL,
@@ -21,6 +22,7 @@ from acc_sumo.studies.compare import (
     compare_main,
     comparison_markdown,
     comparison_table,
+    run_title,
 )
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -230,3 +232,50 @@ def test_progress_is_told_each_pair(tmp_path):
         (1, 2, "cut_in_short / bogus"),
         (2, 2, "cut_in_short / other_bogus"),
     ]
+
+
+PARKED = """\
+title = "A parked car 3 m ahead"
+duration_s = 3.0
+[ego]
+speed_mps = 10.0
+set_speed_mps = 12.0
+[[vehicles]]
+id = "parked"
+lane = 0
+gap_m = 3.0
+speed_mps = 0.0
+"""
+
+
+def test_compare_main_prints_how_each_run_ended(tmp_path, capsys):
+    scenario = tmp_path / "parked.toml"
+    scenario.write_text(PARKED)
+    assert compare_main([scenario], ["lqr"], tmp_path / "out", "ideal") == 0
+    metrics = json.loads((tmp_path / "out" / "parked" / "lqr" / "metrics.json").read_text())
+    assert metrics["collision"] and metrics["collision_with"] == "parked"
+    (line,) = [line for line in capsys.readouterr().out.splitlines() if line.startswith("  lqr")]
+    assert f"COLLIDED with parked at t = {metrics['collision_t_s']:.2f} s" in line
+    assert " ok " not in line
+
+
+def test_titles_name_the_paper_figure_only_when_the_run_reproduces_it():
+    fig7 = load_scenario(CUT_IN)  # simulation preset: the paper's Fig. 7 had ideal sensing
+    assert run_title(fig7, "ideal") == "Cut-in at 7 s (paper Fig. 7), ideal sensors"
+    fused = run_title(fig7, "fusion")
+    assert "(paper Fig. 7)" not in fused
+    assert fused == (
+        "Cut-in at 7 s (scenario of paper Fig. 7, fusion sensors; the paper's figure has ideal "
+        "sensing)"
+    )
+    table3 = load_scenario(SCENARIOS / "stop_and_go/paper_table3.toml")  # a vehicle experiment
+    assert run_title(table3, "fusion").endswith("(paper Table 3), fusion sensors")
+    assert "scenario of paper Table 3, ideal sensors" in run_title(table3, "ideal")
+    other = load_scenario(SCENARIOS / "stop_and_go/lead_stop_and_go.toml")
+    assert run_title(other, "fusion") == "Lead stop-and-go, two full stops (fusion sensors)"
+
+
+def test_the_comparison_is_titled_by_its_sensing(compared):
+    _, folder = compared
+    title = (folder / "comparison.md").read_text().splitlines()[0]
+    assert title == "# Cut-in at 7 s (paper Fig. 7), ideal sensors"

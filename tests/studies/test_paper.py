@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import json
 import re
+from pathlib import Path
 
 import pytest
 
@@ -70,11 +71,32 @@ def read_json(path) -> dict:
     return json.loads(path.read_text())
 
 
+USER_FILES = {"summary.csv": "a user's own table\n", "notes.md": "my notes\n"}
+"""Files a user keeps in the folder: ``paper --force`` writes beside them, never over them."""
+
+
 @pytest.fixture(scope="module")
 def paper_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper")
-    assert main(["paper", "--out", str(out), "--quiet"]) == 0
+    for name, text in USER_FILES.items():
+        (out / name).write_text(text)
+    assert main(["paper", "--out", str(out), "--quiet", "--force"]) == 0
     return out
+
+
+def test_a_users_files_are_kept(paper_dir):
+    for name, text in USER_FILES.items():
+        assert (paper_dir / name).read_text() == text, name
+
+
+def test_written_files_hold_no_absolute_path_and_cite_no_missing_file(paper_dir):
+    for path in paper_dir.rglob("*"):
+        if path.suffix in (".json", ".md", ".csv", ".toml"):
+            text = path.read_text()
+            assert str(paper_dir) not in text and str(Path.cwd()) not in text, path
+            assert "SPEC" not in text, path
+    metrics = read_json(paper_dir / "paper_fig7" / "lqr" / "metrics.json")
+    assert metrics["scenario_file"] == "scenarios/cut_in/paper_fig7.toml"
 
 
 @pytest.fixture(scope="module")

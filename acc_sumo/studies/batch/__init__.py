@@ -16,13 +16,18 @@ Output layout under ``out``::
     traces/<key>.parquet     the run's trace table (``--traces`` only), written atomically
     results.parquet          every row of runs/, one per key (rebuilt at the end, or on demand)
     summary.csv, summary.md  per-controller counts and metric distributions (:func:`summarize`)
-    figures/distributions.png                   box plots per controller
+    summary_by_grid.csv      the same per controller and grid value (sweeps with a [grid])
+    figures/distributions.png                   box plots per controller and grid value
     figures/min_gap_m_vs_<parameter>.png        min gap against each varied numeric parameter
+    .acc-sumo.lock           held by the running batch: a second one into the folder is refused
 
 A batch killed at any moment loses at most the runs in flight: each row file appears whole or
-not at all (temporary file in the same folder, then ``os.replace``). ``resume=True`` skips the
-specs whose row file exists, whatever its status; with ``retry_failed=True`` it re-runs the
-failed and timed-out ones.
+not at all (temporary file in the same folder, then ``os.replace``), and the local workers die
+with the batch process (SIGKILL included). Ctrl-C or SIGTERM stops it with one line, "N of M runs
+saved", exit code 130 (143 for SIGTERM) through the CLI. A worker that dies loses only its own
+run (stored ``failed``, ``worker lost: ...``). ``resume=True`` skips the specs whose row file
+exists, whatever its status; with ``retry_failed=True`` it re-runs the failed and timed-out
+ones. Files are created with the umask's mode (``0644`` typically), readable on a shared folder.
 """
 
 from __future__ import annotations
@@ -30,8 +35,12 @@ from __future__ import annotations
 import math
 import os
 import shutil
+import signal
 import sys
+import threading
 from collections import Counter
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -79,6 +88,7 @@ __all__ = [
     "TIMING_COLUMNS",
     "TRACES_DIR",
     "BatchError",
+    "BatchInterrupted",
     "BatchReport",
     "batch_main",
     "collect_results",
@@ -100,6 +110,43 @@ __all__ = [
 ]
 
 
+class BatchInterrupted(Exception):
+    """The batch was stopped by SIGINT (Ctrl-C) or SIGTERM; its saved runs are kept."""
+
+    def __init__(self, signum: int, saved: int, total: int, out: Path) -> None:
+        self.signum, self.saved, self.total, self.out = signum, saved, total, out
+        super().__init__(
+            f"interrupted: {saved} of {total} runs saved in {out}; rerun with --resume to "
+            "finish the others"
+        )
+
+    @property
+    def exit_code(self) -> int:
+        """``128 + signal number``, the shell's convention: 130 for SIGINT, 143 for SIGTERM."""
+        return 128 + self.signum
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like a Ctrl-C's KeyboardInterrupt."""
+
+
+@contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """Inside the block SIGTERM stops the batch as SIGINT does (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: Any) -> None:
+        raise _Terminated()
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def batch_main(
     sweep_path: str | os.PathLike[str],
     out: str | os.PathLike[str],
@@ -114,7 +161,9 @@ def batch_main(
 
     Returns 0 when every run of the sweep is ok, else 1 (failures are reported, not raised).
     Raises :class:`BatchError` for an unusable request and lets the sweep loader's
-    ``ScenarioError`` through (both exit code 2). ``progress``: see :func:`run_batch`.
+    ``ScenarioError`` through (both exit code 2), and :class:`BatchInterrupted` when SIGINT or
+    SIGTERM stops it (the runs in flight are lost, the saved ones kept for ``--resume``).
+    ``progress``: see :func:`run_batch`.
     """
     from acc_sumo.studies.sweep import load_sweep
 
@@ -122,10 +171,24 @@ def batch_main(
     out = Path(out)
     if retry_failed and not resume:
         raise BatchError("--retry-failed continues an earlier batch: pass --resume as well")
-    report = run_batch(sweep.runs, out, workers, scheduler, resume, retry_failed, traces, progress)
-    _copy_sweep_file(Path(sweep_path), out)
-    results = pd.read_parquet(out / RESULTS_FILE)
     sweep_keys = {spec.key for spec in sweep.runs}
+    try:
+        with _sigterm_as_interrupt():
+            report = run_batch(
+                sweep.runs, out, workers, scheduler, resume, retry_failed, traces, progress
+            )
+            _finish(Path(sweep_path), out, report, sweep_keys)
+    except KeyboardInterrupt as stop:
+        signum = signal.SIGTERM if isinstance(stop, _Terminated) else signal.SIGINT
+        saved = len(sweep_keys & set(read_rows(out)))
+        raise BatchInterrupted(int(signum), saved, len(sweep_keys), out) from None
+    return 0 if report.all_ok else 1
+
+
+def _finish(sweep_path: Path, out: Path, report: BatchReport, sweep_keys: set[str]) -> None:
+    """After the runs: the sweep file's copy, the report, summary and figures."""
+    _copy_sweep_file(sweep_path, out)
+    results = pd.read_parquet(out / RESULTS_FILE)
     extra = int((~results["key"].isin(sweep_keys)).sum()) if len(results) else 0
     if extra:
         print(
@@ -136,13 +199,13 @@ def batch_main(
     _print_report(report)
     paths = write_summary(out, results)
     _print_outcome(out, results[results["key"].isin(sweep_keys)], paths)
-    return 0 if report.all_ok else 1
 
 
 def summarize_main(out: str | os.PathLike[str]) -> int:
     """``acc-sumo summarize``: rebuild results from ``out/runs``, write summary and figures.
 
-    Works on a finished, interrupted or running batch. Returns 0 when every stored row is ok,
+    Works on a finished, interrupted or running batch, also one where no run finished (the
+    summary then holds the counts of the failed ones). Returns 0 when every stored row is ok,
     else 1; raises :class:`BatchError` when ``out`` holds no rows.
     """
     out = Path(out)

@@ -1,7 +1,7 @@
 """Where a batch's runs go: a local pool of ``spawn`` processes, or a Dask cluster.
 
 libsumo holds one simulation per process, so parallel runs need worker *processes*: a local
-``ProcessPoolExecutor`` started with ``spawn`` (libsumo's state must not be forked), or Dask
+pool of ``spawn`` processes, one pipe each (libsumo's state must not be forked), or Dask
 workers (give them one thread each; a lock in :func:`~acc_sumo.studies.batch.worker.run_one`
 serialises the runs of a worker that has more, so extra threads only idle). Either way each row
 is handed to ``store`` as its run finishes, in completion order.
@@ -9,14 +9,16 @@ is handed to ``store`` as its run finishes, in completion order.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
+import signal
 import sys
 import time
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -24,11 +26,13 @@ from acc_sumo.studies.batch.storage import (
     RUNS_DIR,
     TRACES_DIR,
     BatchError,
+    batch_lock,
     collect_results,
     plan_runs,
     write_row,
 )
-from acc_sumo.studies.batch.worker import failed_row, run_one
+from acc_sumo.studies.batch.worker import failed_row, run_one, serve
+from acc_sumo.studies.output import portable_path
 from acc_sumo.studies.progress import Progress
 
 if TYPE_CHECKING:
@@ -36,6 +40,8 @@ if TYPE_CHECKING:
 
 Store = Callable[[dict], None]
 """Called with each finished run's row."""
+STOP_TIMEOUT_S = 5.0
+"""Longest wait for the local workers to end when a batch stops [s]; then they are killed."""
 
 
 @dataclass
@@ -77,11 +83,28 @@ def run_batch(
     ``distributed.Client``) runs them on a Dask cluster, else a local spawn process pool of
     ``workers`` processes (default: the CPU count) does. Failed runs are stored, not raised.
     ``progress`` is told the runs done and the counts by status. Rebuilds
-    ``out/results.parquet`` at the end, also when interrupted.
+    ``out/results.parquet`` at the end, also when interrupted. Holds ``out``'s lock file
+    throughout (:func:`~acc_sumo.studies.batch.storage.batch_lock`): a second batch into the
+    same folder raises :class:`BatchError` at once.
     """
     out = Path(out)
     if workers is not None and workers < 1:
         raise BatchError(f"--workers must be at least 1, got {workers}")
+    with batch_lock(out):
+        return _run_locked(specs, out, workers, scheduler, resume, retry_failed, traces, progress)
+
+
+def _run_locked(
+    specs: Sequence[RunSpec],
+    out: Path,
+    workers: int | None,
+    scheduler: Any,
+    resume: bool,
+    retry_failed: bool,
+    traces: bool,
+    progress: Progress | None,
+) -> BatchReport:
+    """:func:`run_batch` once it holds the folder's lock."""
     todo, kept = plan_runs(specs, out, resume, retry_failed)
     (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     traces_dir = str((out / TRACES_DIR).resolve()) if traces else None
@@ -92,6 +115,8 @@ def run_batch(
     done: Counter = Counter()
 
     def store(row: dict) -> None:
+        if "scenario_path" in row:  # as the written files give paths: relative
+            row = {**row, "scenario_path": portable_path(row["scenario_path"], Path.cwd(), out)}
         write_row(out, row)
         done[row["status"]] += 1
         if progress is not None:
@@ -116,19 +141,147 @@ def run_batch(
     return report
 
 
+class WorkerLost(Exception):
+    """A local worker process ended while it ran a spec (killed, out of memory, a crash)."""
+
+
+@dataclass
+class _Worker:
+    """One local worker process, the pipe to it, and the spec it runs (``None``: idle)."""
+
+    process: Any
+    conn: Connection
+    spec: RunSpec | None = None
+
+    @property
+    def sentinel(self) -> int:
+        """Becomes ready when the process ends."""
+        return self.process.sentinel
+
+
 def run_local(todo: Sequence[RunSpec], traces_dir: str | None, workers: int, store: Store) -> None:
-    """A local pool of ``spawn`` worker processes (a forked libsumo would share its state)."""
-    context = multiprocessing.get_context("spawn")
-    executor = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context)
+    """A local pool of ``spawn`` worker processes (a forked libsumo would share its state).
+
+    Each worker runs one spec at a time, handed to it over a pipe when it is free, so the runs
+    in flight are exactly the specs the workers hold. A worker that dies loses only its own
+    run (stored as ``failed``, error ``worker lost: ...``); a new worker takes its place and the
+    specs not yet handed out are run as usual. Workers die with this process (SIGKILL included,
+    :func:`~acc_sumo.studies.batch.worker.die_with_parent`); on any exception here (Ctrl-C,
+    SIGTERM) they are terminated and the runs in flight are lost, not stored.
+    """
+    pool = _LocalPool(deque(todo), traces_dir, store)
     try:
-        futures: dict[Future, RunSpec] = {
-            executor.submit(run_one, spec, traces_dir): spec for spec in todo
-        }
-        for future in as_completed(futures):
-            error = future.exception()
-            store(future.result() if error is None else failed_row(futures[future], error))
+        pool.run(workers)
     finally:
-        executor.shutdown(wait=True, cancel_futures=True)
+        pool.stop()
+
+
+@dataclass
+class _LocalPool:
+    """The worker processes of :func:`run_local` and the specs not handed out yet."""
+
+    pending: deque
+    traces_dir: str | None
+    store: Store
+    workers: list[_Worker] = field(default_factory=list)
+
+    def run(self, size: int) -> None:
+        for _ in range(min(size, len(self.pending))):
+            self.workers.append(self._start())
+            self._hand_out(len(self.workers) - 1)
+        while busy := [i for i, w in enumerate(self.workers) if w.spec is not None]:
+            handles = [h for i in busy for h in (self.workers[i].conn, self.workers[i].sentinel)]
+            ready = set(wait(handles))
+            for i in busy:
+                if {self.workers[i].conn, self.workers[i].sentinel} & ready:
+                    self._collect(i)
+
+    def _start(self) -> _Worker:
+        """A new worker process (SIGINT blocked while it starts, so a Ctrl-C is the batch's)."""
+        context = multiprocessing.get_context("spawn")
+        mine, theirs = context.Pipe()
+        process = context.Process(
+            target=serve,
+            args=(theirs, os.getpid(), self.traces_dir),
+            name="acc-sumo-worker",
+            daemon=True,
+        )
+        block = hasattr(signal, "pthread_sigmask")
+        if block:
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            process.start()
+        finally:
+            if block:
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+            theirs.close()
+        return _Worker(process, mine)
+
+    def _hand_out(self, index: int) -> None:
+        """Give worker ``index`` the next pending spec (none left: it is told to end). A worker
+        found dead here never got the spec: it goes back to the pending ones."""
+        worker = self.workers[index]
+        worker.spec = self.pending.popleft() if self.pending else None
+        try:
+            worker.conn.send(worker.spec)
+        except OSError:
+            if worker.spec is not None:
+                self.pending.appendleft(worker.spec)
+            worker.spec = None
+            self._replace(index)
+
+    def _collect(self, index: int) -> None:
+        """Store what worker ``index`` sent and give it the next spec; or, if it died, store
+        its run as lost and start a worker in its place."""
+        worker = self.workers[index]
+        try:
+            row = worker.conn.recv()
+        except (EOFError, OSError):
+            row = None
+        if row is not None:
+            self.store(row)
+            self._hand_out(index)
+            return
+        worker.process.join(STOP_TIMEOUT_S)
+        lost = WorkerLost(f"worker pid {worker.process.pid} ended with {_exit_text(worker)}")
+        spec, worker.spec = worker.spec, None
+        self.store(failed_row(spec, lost))
+        self._replace(index)
+
+    def _replace(self, index: int) -> None:
+        """A new worker instead of the dead worker ``index``, if specs are left."""
+        old = self.workers[index]
+        with contextlib.suppress(OSError):
+            old.conn.close()
+        if old.process.is_alive():
+            old.process.kill()
+        if self.pending:
+            self.workers[index] = self._start()
+            self._hand_out(index)
+
+    def stop(self) -> None:
+        """End every worker: idle ones are told to, busy ones terminated; a few seconds at
+        most, then killed."""
+        for worker in self.workers:
+            if worker.spec is not None and worker.process.is_alive():
+                worker.process.terminate()
+            with contextlib.suppress(OSError):
+                worker.conn.close()
+        deadline = time.monotonic() + STOP_TIMEOUT_S
+        for worker in self.workers:
+            worker.process.join(max(0.0, deadline - time.monotonic()))
+            if worker.process.is_alive():
+                worker.process.kill()
+                worker.process.join(1.0)
+
+
+def _exit_text(worker: _Worker) -> str:
+    """``exit code 3`` or ``signal SIGKILL``."""
+    code = worker.process.exitcode
+    if code is not None and code < 0:
+        with contextlib.suppress(ValueError):
+            return f"signal {signal.Signals(-code).name}"
+    return f"exit code {code}"
 
 
 def run_dask(todo: Sequence[RunSpec], traces_dir: str | None, scheduler: Any, store: Store) -> None:

@@ -9,14 +9,17 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import sys
-import tempfile
 from collections import Counter
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pandas as pd
+
+from acc_sumo.studies.output import LOCK_FILE
 
 if TYPE_CHECKING:
     from acc_sumo.studies.sweep import RunSpec
@@ -39,10 +42,27 @@ class BatchError(Exception):
     """A problem with the batch request (output folder in use, bad worker count); exit code 2."""
 
 
+FILE_MODE = 0o666
+"""Mode asked for every file a batch writes; the umask then applies, as for any new file
+(typically 0644: readable by the group and others on a shared folder)."""
+
+
+def _create_temp(path: Path) -> tuple[int, Path]:
+    """A new, empty temporary file beside ``path`` (``.<name>.<random>.tmp``): open descriptor
+    and path. Created with :data:`FILE_MODE` under the umask, unlike ``tempfile.mkstemp``'s
+    0600."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    while True:
+        tmp = path.parent / f".{path.name}.{secrets.token_hex(4)}.tmp"
+        try:
+            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, FILE_MODE), tmp
+        except FileExistsError:
+            continue
+
+
 def write_text_atomic(text: str, path: Path) -> None:
     """Write ``text`` to ``path`` whole or not at all (temporary file beside it, then rename)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    handle, tmp = _create_temp(path)
     try:
         with os.fdopen(handle, "w", encoding="utf-8") as file:
             file.write(text)
@@ -50,21 +70,53 @@ def write_text_atomic(text: str, path: Path) -> None:
             os.fsync(file.fileno())
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 
 def write_parquet_atomic(table: pd.DataFrame, path: Path) -> None:
     """Write ``table`` to the Parquet file ``path`` whole or not at all."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    handle, tmp = _create_temp(path)
     os.close(handle)
     try:
         table.to_parquet(tmp, index=False)
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
+
+
+@contextmanager
+def batch_lock(out: Path) -> Iterator[None]:
+    """Hold ``out/.acc-sumo.lock`` (:data:`~acc_sumo.studies.output.LOCK_FILE`, an exclusive
+    ``fcntl.flock``; its text is the holder's pid) while a batch writes there.
+
+    Raises :class:`BatchError` at once when another batch holds it: two batches in one folder
+    would both run every missing run. The lock goes with the process (also on kill -9); the
+    file stays. Without ``fcntl`` (not POSIX) no lock is taken.
+    """
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - POSIX only
+        yield
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / LOCK_FILE
+    handle = os.open(path, os.O_RDWR | os.O_CREAT, FILE_MODE)
+    try:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = path.read_text(encoding="utf-8").strip() or "unknown"
+            raise BatchError(
+                f"{out} is in use by another batch (pid {holder}): wait for it to end, "
+                "or choose another --out folder"
+            ) from None
+        os.ftruncate(handle, 0)
+        os.write(handle, f"{os.getpid()}\n".encode())
+        yield
+    finally:
+        os.close(handle)
 
 
 def write_row(out: str | os.PathLike[str], row: dict) -> Path:

@@ -1,18 +1,23 @@
 """One run of a batch, in a worker process: :func:`run_one` and the flat row it returns.
 
 libsumo holds one simulation per process, so a lock serialises the runs of a worker that has
-more than one thread (extra threads only idle).
+more than one thread (extra threads only idle). :func:`serve` is the main loop of a local worker
+process (:mod:`~acc_sumo.studies.batch.executors`): it dies with its parent.
 """
 
 from __future__ import annotations
 
+import ctypes
 import json
 import math
 import os
 import resource
+import signal
+import sys
 import threading
 import time
 from collections.abc import Callable
+from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -40,6 +45,10 @@ TIMING_COLUMNS: tuple[str, ...] = (
 
 _SUMO_LOCK = threading.Lock()
 """libsumo holds one simulation per process: runs in one process take turns."""
+PARENT_POLL_S = 0.5
+"""How often a local worker checks that the batch process that started it still lives [s]."""
+PR_SET_PDEATHSIG = 1
+"""Linux ``prctl`` option: the signal the kernel sends a process when its parent dies."""
 
 
 def run_one(spec: RunSpec, traces_dir: str | None = None) -> dict:
@@ -169,3 +178,50 @@ def _plain(value: Any) -> Any:
     if value is None or isinstance(value, bool | int | float | str):
         return value
     return str(value)
+
+
+def serve(conn: Connection, parent_pid: int, traces_dir: str | None) -> None:
+    """A local worker's main loop: receive a :class:`RunSpec`, send back its row, until
+    ``None``, a closed pipe, or the death of the batch process ``parent_pid``.
+
+    SIGINT is ignored (the batch process decides what a Ctrl-C stops and terminates its
+    workers); the worker dies within :data:`PARENT_POLL_S` of its parent, also when the parent
+    was killed with SIGKILL (:func:`die_with_parent`).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent(parent_pid)
+    while True:
+        try:
+            spec = conn.recv()
+        except (EOFError, OSError):
+            return
+        if spec is None:
+            return
+        try:
+            conn.send(run_one(spec, traces_dir))
+        except OSError:  # the batch process is gone
+            return
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """End this process when ``parent_pid`` ends: at once on Linux (``prctl(PR_SET_PDEATHSIG,
+    SIGKILL)``), and everywhere within :data:`PARENT_POLL_S` (a thread that watches the parent
+    pid; an orphan is adopted by another process)."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the line above
+        os._exit(1)
+    watcher = threading.Thread(
+        target=_watch_parent, args=(parent_pid,), name="watch-parent", daemon=True
+    )
+    watcher.start()
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_POLL_S)
+    os._exit(1)

@@ -8,6 +8,7 @@ import pytest
 from acc_sumo.studies.batch.summary import (
     parameter_file_name,
     summarize,
+    summarize_by_grid,
     summary_markdown,
     varied_parameters,
 )
@@ -40,14 +41,55 @@ def test_one_row_per_controller_over_its_ok_runs(results):
     assert "energy_drawn_wh_mean" not in summary.columns  # no run reports it
 
 
-def test_markdown_has_a_header_a_rule_and_a_row_per_controller(results):
+def _tables(text: str) -> list[list[str]]:
+    """The Markdown tables of ``text``, each as its lines."""
+    tables, current = [], []
+    for line in [*text.splitlines(), ""]:
+        if line.startswith("|"):
+            current.append(line)
+        elif current:
+            tables.append(current)
+            current = []
+    return tables
+
+
+def test_markdown_has_units_a_rule_and_a_row_per_controller(results):
     summary = summarize(results)
-    lines = summary_markdown(summary).splitlines()
-    assert lines[0] == "| " + " | ".join(summary.columns) + " |"
+    (lines,) = _tables(summary_markdown(summary))
+    header = [cell.strip() for cell in lines[0].strip("|").split("|")]
+    assert header[:6] == ["controller", "runs", "ok", "failed", "timeout", "collision_rate [-]"]
+    assert "min_gap_m_p5 [m]" in header and "min_ttc_s_p50 [s]" in header
     assert set(lines[1]) == {"|", "-"}
     cells = [cell.strip() for cell in lines[2].strip("|").split("|")]
     assert cells[:6] == ["dynamic", "1", "1", "0", "0", "0.000"]
     assert len(lines) == 2 + len(summary)
+
+
+def test_markdown_says_what_each_column_holds(results):
+    text = summary_markdown(summarize(results))
+    assert "- `min_gap_m_p5` [m]: 5th percentile of min inter distance over the finished runs" in (
+        text
+    )
+    assert "- `ok`: finished runs (ran to their end, a collision included)" in text
+
+
+def test_a_breakdown_per_grid_value(results):
+    grid = results.assign(
+        **{"param.grid_index": [0, 0, 1, 1], "param.vehicles[0].gap_m": [30.0, 30.0, 40.0, 40.0]}
+    )
+    by_grid = summarize_by_grid(grid)
+    assert by_grid[["controller", "param.vehicles[0].gap_m", "runs", "ok"]].values.tolist() == [
+        ["dynamic", 40.0, 1, 1],
+        ["lqr", 30.0, 2, 2],
+        ["lqr", 40.0, 1, 0],
+    ]
+    text = summary_markdown(summarize(grid), by_grid=by_grid)
+    assert "## Per grid value" in text
+    _, per_grid = _tables(text)
+    header = [cell.strip() for cell in per_grid[0].strip("|").split("|")]
+    assert header[:3] == ["controller", "vehicles[0].gap_m [m]", "runs"]
+    assert len(per_grid) == 2 + 3
+    assert summarize_by_grid(results).empty  # no grid index: no breakdown
 
 
 def test_varied_parameters_leave_out_the_run_numbers(results):

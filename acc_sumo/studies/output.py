@@ -1,0 +1,102 @@
+"""Output folders of the studies: one rule for every command, and paths written portably.
+
+The rule (``acc-sumo run``, ``compare``, ``paper``, ``batch``): a command writes into a folder
+that is new or empty, or that it made itself before; a folder holding anything else is refused
+unless the user says ``--force`` (or ``--resume`` for a batch). Every folder acc-sumo makes is
+marked by :data:`MARKER_FILE`, a text file naming the commands that wrote there, one per line
+(``acc-sumo compare``), so re-running a command into its own folder is allowed. No command
+deletes a file it did not write.
+
+Paths inside the files a study writes (``metrics.json``'s ``scenario_file``, the Markdown
+tables) are relative (:func:`portable_path`), so a results folder reads the same on every
+machine.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+MARKER_FILE = ".acc-sumo"
+"""Marker of a folder acc-sumo made: one line ``acc-sumo <command>`` per command that wrote
+there."""
+LOCK_FILE = ".acc-sumo.lock"
+"""Lock file of a running batch in its output folder
+(:func:`acc_sumo.studies.batch.storage.batch_lock`)."""
+IGNORED_FILES: frozenset[str] = frozenset({MARKER_FILE, LOCK_FILE, ".write-test"})
+"""Names that do not make a folder "non-empty" (the marker, the batch lock, the CLI's write
+probe)."""
+
+
+class FolderRefused(Exception):
+    """The output folder holds files this command did not write; the message (``it holds
+    ...``, to follow the folder's name) says why."""
+
+
+def marked_commands(folder: Path) -> set[str]:
+    """The commands that :data:`MARKER_FILE` in ``folder`` names (empty: not acc-sumo's)."""
+    try:
+        text = (folder / MARKER_FILE).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return set()
+    return {line.split()[1] for line in text.splitlines() if line.startswith("acc-sumo ")}
+
+
+def _foreign_entries(folder: Path) -> list[str]:
+    """Names in ``folder`` other than :data:`IGNORED_FILES`, sorted (none: empty or new)."""
+    if not folder.is_dir():
+        return []
+    return sorted(entry.name for entry in folder.iterdir() if entry.name not in IGNORED_FILES)
+
+
+def check_output_folder(folder: Path, command: str, force: bool = False) -> None:
+    """Raise :class:`FolderRefused` unless ``command`` may write into ``folder``.
+
+    Allowed: a new or empty folder, a folder whose marker names ``command``, or anything with
+    ``force``. Refused: a non-empty folder without a marker (not acc-sumo's), or one that
+    another command made.
+    """
+    if force:
+        return
+    entries = _foreign_entries(folder)
+    if not entries:
+        return
+    commands = marked_commands(folder)
+    if command in commands:
+        return
+    if commands:
+        owners = " and ".join(f"acc-sumo {name}" for name in sorted(commands))
+        raise FolderRefused(f"it is the output folder of {owners}")
+    shown = ", ".join(entries[:3]) + (f" and {len(entries) - 3} more" if len(entries) > 3 else "")
+    raise FolderRefused(f"it holds files acc-sumo did not write ({shown})")
+
+
+def mark_output_folder(folder: Path, command: str) -> None:
+    """Name ``command`` in ``folder``'s marker, when the folder is acc-sumo's: a marker exists
+    already, or nothing but ignored names is in it (a new folder). A user's folder written
+    into with ``--force`` stays unmarked."""
+    commands = marked_commands(folder)
+    if command in commands:
+        return
+    if not commands and _foreign_entries(folder):
+        return
+    lines = [f"acc-sumo {name}" for name in sorted(commands | {command})]
+    (folder / MARKER_FILE).write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def portable_path(path: str | os.PathLike[str], *bases: str | os.PathLike[str]) -> str:
+    """``path`` as it is written into a result file: relative, with ``/`` separators.
+
+    Relative to the first of ``bases`` (default: the current folder, the project folder where
+    the README runs the commands) that contains it; else relative to the last base (``..``
+    steps); a path on another drive stays absolute.
+    """
+    target = Path(os.path.abspath(path))
+    roots = [Path(os.path.abspath(base)) for base in bases] or [Path.cwd()]
+    for root in roots:
+        if target.is_relative_to(root):
+            return target.relative_to(root).as_posix()
+    try:
+        return Path(os.path.relpath(target, roots[-1])).as_posix()
+    except ValueError:  # another drive (Windows)
+        return target.as_posix()
