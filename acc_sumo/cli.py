@@ -9,6 +9,7 @@ from pathlib import Path
 
 from acc_sumo.controller import FOLLOW_LAWS, SOLVERS
 from acc_sumo.metrics import SENSING_SOURCES, SUMMARY_KEYS
+from acc_sumo.safety import AUTHORITY_PROFILES
 from acc_sumo.scenario import ScenarioError, load_scenario
 from acc_sumo.simulation import SENSORS, SimulationSettings, run_scenario
 from acc_sumo.traffic.road import NetworkBuildError
@@ -70,6 +71,8 @@ def _command_run(args: argparse.Namespace) -> int:
         solver=args.solver,
         constant_weights=args.weights,
         limit_to_set_speed=args.limit_to_set_speed,
+        authority=args.authority,
+        aeb=True if args.aeb else None,
     )
     progress = None
     bar = None
@@ -161,7 +164,7 @@ def _command_bench(args: argparse.Namespace) -> int:
 def _command_fuzzy_figures(args: argparse.Namespace) -> int:
     from acc_sumo.figures.fuzzy import plot_membership_functions, plot_output_surfaces
 
-    out = _prepare_out_dir(Path(args.out))
+    out = _prepare_out_dir(Path(args.out), "fuzzy-figures", args.force)
     for path in (
         plot_membership_functions(out / "fuzzy_membership.png"),
         plot_output_surfaces(out / "fuzzy_surfaces.png"),
@@ -171,13 +174,14 @@ def _command_fuzzy_figures(args: argparse.Namespace) -> int:
 
 
 def _command_fusion_figure(args: argparse.Namespace) -> int:
-    from acc_sumo.figures.fusion import plot_fusion
+    from acc_sumo.figures.fusion import FusionGates, plot_fusion
 
     scenario = load_scenario(args.scenario)
-    out = _prepare_out_dir(Path(args.out))
+    out = _prepare_out_dir(Path(args.out), "fusion-figure", args.force)
     result = run_scenario(scenario, SimulationSettings(controller=args.controller))
     result.write(out)
-    figure = plot_fusion(result.trace, out / "fusion.png", scenario.title)
+    gates = FusionGates.of(scenario.sensors)
+    figure = plot_fusion(result.trace, out / "fusion.png", scenario.title, gates)
     keys = [
         f"{s}_{m}" for s in SENSING_SOURCES for m in ("long_rmse_m", "lat_rmse_m", "lost_fraction")
     ]
@@ -201,19 +205,26 @@ def _controller_list(text: str) -> list[str]:
 
 
 def _command_check(args: argparse.Namespace) -> int:
-    from acc_sumo.studies.check import check_main
+    from acc_sumo.studies.check import SafetyChoice, check_main
     from acc_sumo.studies.progress import ProgressBar
 
     controllers = _controller_list(args.controllers)
-    out = _prepare_out_dir(Path(args.out))
+    out = _prepare_out_dir(Path(args.out), "check", args.force)
     progress = None if args.quiet else ProgressBar("check")
-    return check_main(Path(args.suite), controllers, out, args.sensors, args.workers, progress)
+    from acc_sumo.studies.batch import BatchError
+
+    safety = SafetyChoice(args.authority, args.aeb)
+    suite = Path(args.suite)
+    try:
+        return check_main(suite, controllers, out, args.sensors, args.workers, progress, safety)
+    except BatchError as error:
+        raise UserInputError(str(error)) from None
 
 
 def _command_schema(args: argparse.Namespace) -> int:
     from acc_sumo.scenario.schema import write_schemas
 
-    out = _prepare_out_dir(Path(args.out))
+    out = _prepare_out_dir(Path(args.out), "schema", args.force)
     for path in write_schemas(out):
         print(f"wrote {path}")
     return 0
@@ -240,6 +251,7 @@ def _command_compare(args: argparse.Namespace) -> int:
         sensors=args.sensors,
         solver=args.solver,
         progress=None if args.quiet else ProgressBar("compare"),
+        safety=(args.authority, True if args.aeb else None),
     )
 
 
@@ -356,6 +368,7 @@ def _add_run_parser(commands: argparse._SubParsersAction) -> None:
         "command's outputs (files of other names are kept)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    _add_safety_options(run)
     run.set_defaults(handler=_command_run)
 
 
@@ -386,6 +399,9 @@ def _add_fuzzy_figures_parser(commands: argparse._SubParsersAction) -> None:
         default="results/figures",
         help="output folder (default: %(default)s)",
     )
+    figures.add_argument(
+        "--force", action="store_true", help="write into a non-empty folder acc-sumo did not make"
+    )
     figures.set_defaults(handler=_command_fuzzy_figures)
 
 
@@ -414,6 +430,9 @@ def _add_fusion_figure_parser(commands: argparse._SubParsersAction) -> None:
         metavar="DIR",
         default="results/fusion",
         help="output folder (default: %(default)s)",
+    )
+    fusion.add_argument(
+        "--force", action="store_true", help="write into a non-empty folder acc-sumo did not make"
     )
     fusion.set_defaults(handler=_command_fusion_figure)
 
@@ -452,6 +471,7 @@ def _add_compare_parser(commands: argparse._SubParsersAction) -> None:
         "command's outputs (files of other names are kept)",
     )
     comparison.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_safety_options(comparison)
     comparison.set_defaults(handler=_command_compare)
 
 
@@ -540,6 +560,23 @@ def _add_summarize_parser(commands: argparse._SubParsersAction) -> None:
     summarize.set_defaults(handler=_command_summarize)
 
 
+def _add_safety_options(parser: argparse.ArgumentParser) -> None:
+    """``--authority`` and ``--aeb`` (production behaviour; the paper presets have neither)."""
+    parser.add_argument(
+        "--authority",
+        choices=AUTHORITY_PROFILES,
+        default=None,
+        help="authority between upper and lower controller: 'paper' passes the demand on "
+        "(Eq. 20 lives inside the MPC), 'production' applies ISO 15622-style limits and raises "
+        "takeover requests (default: the scenario's [safety] table, else 'paper')",
+    )
+    parser.add_argument(
+        "--aeb",
+        action="store_true",
+        help="add the staged AEB layer (FCW, partial and full braking by time to collision)",
+    )
+
+
 def _add_check_parser(commands: argparse._SubParsersAction) -> None:
     check = commands.add_parser(
         "check",
@@ -571,7 +608,11 @@ def _add_check_parser(commands: argparse._SubParsersAction) -> None:
     check.add_argument(
         "--out", metavar="DIR", default="results/check", help="output folder (default: %(default)s)"
     )
+    _add_safety_options(check)
     check.add_argument("--quiet", action="store_true", help="no progress bar")
+    check.add_argument(
+        "--force", action="store_true", help="write into a non-empty folder acc-sumo did not make"
+    )
     check.set_defaults(handler=_command_check)
 
 
@@ -585,6 +626,9 @@ def _add_schema_parser(commands: argparse._SubParsersAction) -> None:
     )
     schema.add_argument(
         "--out", metavar="DIR", default="schemas", help="output folder (default: %(default)s)"
+    )
+    schema.add_argument(
+        "--force", action="store_true", help="write into a non-empty folder acc-sumo did not make"
     )
     schema.set_defaults(handler=_command_schema)
 

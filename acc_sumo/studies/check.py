@@ -28,7 +28,8 @@ import pandas as pd
 
 from acc_sumo.scenario import Scenario, ScenarioError, load_scenario
 from acc_sumo.scenario.spec import Criteria
-from acc_sumo.studies.batch import run_batch
+from acc_sumo.studies.batch import BatchError, run_batch
+from acc_sumo.studies.output import mark_output_folder, marked_commands
 from acc_sumo.studies.progress import Progress
 from acc_sumo.studies.sweep import RunSpec
 
@@ -38,6 +39,26 @@ BATCH_DIR = "batch"
 """Sub-folder of ``out`` holding the runs' batch rows."""
 PASS = "pass"
 """Cell text of a maneuver that met every criterion."""
+
+
+@dataclass(frozen=True)
+class SafetyChoice:
+    """The safety layer the suite runs with (``--authority``, ``--aeb``)."""
+
+    authority: str | None = None
+    """Authority profile for every run; ``None``: each maneuver's own (the preset's)."""
+    aeb: bool = False
+    """Run every maneuver twice, without and with the AEB (columns ``<controller>+aeb``)."""
+
+    def variants(self, data: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
+        """``(column suffix, scenario data)`` per variant of one maneuver's data."""
+        safety = dict(data.get("safety", {}))
+        if self.authority is not None:
+            safety["authority"] = self.authority
+        if not self.aeb:
+            return [("", {**data, "safety": safety} if safety else data)]
+        without = {**data, "safety": {**safety, "aeb": False}}
+        return [("", without), ("+aeb", {**data, "safety": {**safety, "aeb": True}})]
 
 
 @dataclass(frozen=True)
@@ -110,17 +131,21 @@ def load_suite(suite: Path) -> list[tuple[Path, Scenario]]:
 
 
 def run_specs(
-    maneuvers: Sequence[tuple[Path, Scenario]], controllers: Sequence[str], sensors: str
+    maneuvers: Sequence[tuple[Path, Scenario]],
+    controllers: Sequence[str],
+    sensors: str,
+    safety: SafetyChoice | None = None,
 ) -> list[RunSpec]:
-    """One batch run per (maneuver, controller)."""
+    """One batch run per (maneuver, controller, safety variant)."""
     specs = []
     for path, _scenario in maneuvers:
         data = tomllib.loads(path.read_text(encoding="utf-8-sig"))
-        for controller in controllers:
-            identity = json.dumps([data, controller, sensors], sort_keys=True)
-            key = hashlib.sha256(identity.encode()).hexdigest()[:16]
-            params = {"maneuver": path.stem}
-            specs.append(RunSpec(key, data, str(path), controller, sensors, None, params))
+        for suffix, variant in (safety or SafetyChoice()).variants(data):
+            for controller in controllers:
+                identity = json.dumps([variant, controller, sensors], sort_keys=True)
+                key = hashlib.sha256(identity.encode()).hexdigest()[:16]
+                params = {"maneuver": path.stem, "column": controller + suffix}
+                specs.append(RunSpec(key, variant, str(path), controller, sensors, None, params))
     return specs
 
 
@@ -131,13 +156,18 @@ def check(
     sensors: str = "fusion",
     workers: int | None = None,
     progress: Progress | None = None,
+    safety: SafetyChoice | None = None,
 ) -> pd.DataFrame:
     """Run the suite and judge it; the long verdict table (also written as ``check.csv``)."""
     maneuvers = load_suite(suite)
-    specs = run_specs(maneuvers, controllers, sensors)
+    specs = run_specs(maneuvers, controllers, sensors, safety)
     batch = out / BATCH_DIR
     if batch.exists():
-        shutil.rmtree(batch)  # check's own folder of a previous run: the suite is run afresh
+        if "check" not in marked_commands(batch):
+            raise BatchError(f"{batch} was not written by acc-sumo check: choose another --out")
+        shutil.rmtree(batch)  # check's own runs of a previous call: the suite is run afresh
+    batch.mkdir(parents=True)
+    mark_output_folder(batch, "check")
     run_batch(specs, batch, workers=workers, progress=progress)
     rows = pd.read_parquet(batch / "results.parquet").set_index("key")
     criteria = {path.stem: scenario.criteria for path, scenario in maneuvers}
@@ -152,7 +182,7 @@ def check(
 
 def verdict_row(spec: RunSpec, criteria: Criteria, row: dict[str, Any]) -> dict[str, Any]:
     """The verdicts of one run (a failed run is one failing ``run`` criterion)."""
-    base = {"maneuver": spec.params["maneuver"], "controller": spec.controller}
+    base = {"maneuver": spec.params["maneuver"], "controller": spec.params["column"]}
     row = {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
     if row.get("status") != "ok":
         error = Verdict("run", False, row.get("status"), f"a finished run; {row.get('error')}")
@@ -231,9 +261,10 @@ def check_main(
     sensors: str = "fusion",
     workers: int | None = None,
     progress: Progress | None = None,
+    safety: SafetyChoice | None = None,
 ) -> int:
     """``acc-sumo check``: run, print the table, write it; 0 if every case passes, else 1."""
-    verdicts = check(suite, controllers, out, sensors, workers, progress)
+    verdicts = check(suite, controllers, out, sensors, workers, progress, safety)
     paths = write_outputs(verdicts, out)
     table = pass_fail_table(verdicts)
     print(terminal_table(table))

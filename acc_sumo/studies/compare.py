@@ -375,13 +375,15 @@ def compare_main(
     sensors: str = "fusion",
     solver: str | None = None,
     progress: Progress | None = None,
+    safety: tuple[str | None, bool | None] = (None, None),
 ) -> int:
     """Command-line front end of :func:`compare`: prints each run's outcome and what was
-    written.
+    written. ``safety``: the authority profile and the AEB (``None``: the scenario's).
 
     Returns 0, or 1 if any run failed (the others' results are written all the same).
     """
-    settings = SimulationSettings(sensors=sensors, solver=solver)
+    authority, aeb = safety
+    settings = SimulationSettings(sensors=sensors, solver=solver, authority=authority, aeb=aeb)
     result = compare(scenarios, controllers, Path(out), settings, progress=progress)
     for comparison in result.scenarios.values():
         print(f"{comparison.name}: {comparison.title}")

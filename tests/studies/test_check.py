@@ -79,3 +79,18 @@ def test_the_approach_maneuver_stops_the_ego_behind_the_stopped_car():
     scenario = load_scenario(SUITE / "openpilot_approach_stopped_25mps_120m.toml")
     assert scenario.vehicles[0].speed_mps == 0.0 and scenario.vehicles[0].gap_m == 120.0
     assert scenario.criteria.final_speed_mps == (0.0, 0.5)
+
+
+def test_check_with_aeb_reports_each_maneuver_without_and_with_it(tmp_path, capsys):
+    suite = tmp_path / "suite"
+    suite.mkdir()
+    shutil.copy(SUITE / "ncap_ccrs_30kmh.toml", suite)
+    out = tmp_path / "out"
+    argv = ["check", str(suite), "--controllers", "lqr", "--sensors", "ideal", "--aeb"]
+    assert main([*argv, "--authority", "production", "--out", str(out), "--quiet"]) in (0, 1)
+    header = (out / "check.md").read_text().splitlines()[0]
+    assert header == "| maneuver | protocol | lqr | lqr+aeb |"
+    rows = pd.read_parquet(out / "batch" / "results.parquet")
+    assert sorted(rows["param.column"]) == ["lqr", "lqr+aeb"]
+    again = main([*argv, "--out", str(out), "--quiet"])  # its own folder: run afresh
+    assert again in (0, 1)
