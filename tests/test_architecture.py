@@ -5,9 +5,9 @@ Units are the top-level modules and packages of ``acc_sumo``. The leaves (``sign
 ``checks``, ``kinematics``) import nothing of ours; the blocks (``sensors``, ``controller``,
 ``vehicle``, ``safety``) import only the leaves and themselves; ``scenario`` is the
 configuration of the blocks (it may import their parameter types); ``traffic`` reads the
-scenario; ``metrics`` and ``figures`` read the blocks' parameter types; ``faults`` wraps a perception (so it may import ``sensors``);
-``simulation`` assembles the loop; ``studies`` are its clients;
-``cli`` may import anything. Every import counts, also those inside functions.
+scenario; ``metrics`` and ``figures`` read the blocks' parameter types; ``faults`` wraps a
+perception (so it may import ``sensors``); ``simulation`` assembles the loop; ``studies`` are
+its clients; ``cli`` may import anything. Every import counts, also those inside functions.
 """
 
 from __future__ import annotations
