@@ -37,8 +37,20 @@ NO_INFO_KEYS = {"steps", "sim_time_s", "step_s", "mpc_steps", "sensing_reference
 """Numeric bookkeeping keys that a comparison table does not show (counts of steps, the time
 base); ``collision_t_s`` and ``collision_with`` are also left out (when and whom, not how
 well)."""
-SIMULATION_ONLY_KEYS = {"solver_failures", "solver_holds"}
-"""Keys with info that the controller's counts, not run_metrics, add to metrics.json."""
+SIMULATION_ONLY_KEYS = {
+    "solver_failures",
+    "solver_holds",
+    "steps_beyond_authority",
+    "tor_events",
+    "aeb_activations",
+    "fcw_time_s",
+    "invalid_input_steps",
+    "stale_measurement_steps",
+    "lost_targets",
+    "faults_injected",
+}
+"""Keys with info that the blocks' counts (controller, safety layer, faults), not run_metrics,
+add to metrics.json."""
 
 
 def make_trace(v, a=None, step_s=1.0, **columns) -> pd.DataFrame:

@@ -1,3 +1,5 @@
+import math
+
 import pytest
 
 from acc_sumo.controller.acc import AccController, AccParams
@@ -37,7 +39,8 @@ def _obs(t, target, v=20.0):
 
 
 def test_acc_uses_lqr_in_follow_and_logs_spacing_terms():
-    acc = AccController(LqrFollowLaw(), Timing(0.05))
+    no_transfer = AccParams(transfer_jerk_mps3=math.inf)  # the law itself, not the transfer
+    acc = AccController(LqrFollowLaw(), Timing(0.05), no_transfer)
     acc.step(_obs(0.0, None))
     assert acc.log()["mode"] == "cruise"
     target = Target(gap_m=30.0, v_lead_mps=15.0)
@@ -54,8 +57,10 @@ def test_acc_uses_lqr_in_follow_and_logs_spacing_terms():
 
 def test_production_option_never_accelerates_beyond_the_cruise_law():
     far_fast_lead = Target(gap_m=150.0, v_lead_mps=40.0)
-    paper = AccController(LqrFollowLaw(), Timing(0.05))
-    production = AccController(LqrFollowLaw(), Timing(0.05), AccParams(limit_to_set_speed=True))
+    no_transfer = AccParams(transfer_jerk_mps3=math.inf)  # the first step's law, unramped
+    paper = AccController(LqrFollowLaw(), Timing(0.05), no_transfer)
+    capped = AccParams(limit_to_set_speed=True, transfer_jerk_mps3=math.inf)
+    production = AccController(LqrFollowLaw(), Timing(0.05), capped)
     a_paper = paper.step(_obs(0.0, far_fast_lead, v=25.0))
     a_production = production.step(_obs(0.0, far_fast_lead, v=25.0))
     assert a_paper > 5.0
@@ -79,3 +84,19 @@ def test_standstill_hold_after_stopping_behind_a_standing_target():
     assert acc.step(_obs(0.15, standing, v=0.0)) <= 0.0
     moving = Target(gap_m=4.5, v_lead_mps=1.0)
     assert acc.step(_obs(0.20, moving, v=0.0)) > 0.0  # the target pulls away: release
+
+
+def test_a_mode_switch_is_bumpless_then_the_law_acts_unchanged():
+    acc = AccController(LqrFollowLaw(), Timing(0.05))
+    law = AccController(LqrFollowLaw(), Timing(0.05), AccParams(transfer_jerk_mps3=math.inf))
+    target = Target(gap_m=12.0, v_lead_mps=10.0)  # a close cut-in: the LQR wants to brake hard
+    previous = acc.step(_obs(0.0, None))
+    law.step(_obs(0.0, None))
+    commands, laws = [], []
+    for k in range(1, 40):
+        commands.append(acc.step(_obs(0.05 * k, target)))
+        laws.append(law.step(_obs(0.05 * k, target)))
+    steps = [abs(b - a) for a, b in zip([previous, *commands], commands, strict=False)]
+    assert max(steps[:5]) <= 10.0 * 0.05 + 1e-9
+    assert laws[0] < previous - 2.0  # without the transfer the command jumps
+    assert commands[-1] == pytest.approx(laws[-1], abs=0.05)  # then the law, unchanged
