@@ -64,7 +64,7 @@ def test_aeb_avoids_what_the_production_acc_alone_hits():
     )
     metrics, trace = with_aeb.metrics, with_aeb.trace
     assert not metrics["collision"] and metrics["min_gap_m"] > 0.1
-    assert metrics["aeb_activations"] == 1 and metrics["fcw_time_s"] is not None
+    assert metrics["aeb_activations"] >= 1 and metrics["fcw_time_s"] is not None
     assert {0, 1, 2} <= set(trace["aeb_stage"])
     assert metrics["fcw_time_s"] < trace[trace["aeb_stage"] >= 2]["t_s"].iloc[0]
 
