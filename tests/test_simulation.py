@@ -179,7 +179,7 @@ def shipped_run_fresh(relative: str, controller: str):
     return run_scenario(scenario, SimulationSettings(controller=controller, sensors="ideal"))
 
 
-DOCUMENTED_TRANSFER_JERK_MPS3 = 10.0
+DOCUMENTED_TRANSFER_JERK_MPS3 = 25.0
 """``AccParams.transfer_jerk_mps3`` as its docstring documents it."""
 
 

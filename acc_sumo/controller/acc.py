@@ -31,13 +31,15 @@ class AccParams:
     """The host counts as standing below this speed."""
     standstill_release_mps: float = 0.5
     """The target counts as pulling away above this speed."""
-    transfer_jerk_mps3: float = 10.0
+    transfer_jerk_mps3: float = 25.0
     """Bumpless transfer (not in the paper): across a CC/FC mode switch ``a_des`` moves from
     the last command toward the new mode's law by at most this rate, until the two meet; then
-    the law acts unchanged. 10 m/s^3 (0.5 m/s^2 per 50 ms step) is twice ISO 15622's
-    low-speed limit on automatic jerk (5 m/s^3): a switch is often safety-relevant (a cut-in),
-    so the jerk is bounded but not held to comfort. Inside follow mode the paper's laws act
-    unchanged; the MPCs see the applied command as ``u(k-1)``."""
+    the law acts unchanged. 25 m/s^3 (1.25 m/s^2 per 50 ms step) is about the fastest a
+    hydraulic brake builds up to 1 g (~0.4 s): the command stays continuous and within what
+    the actuators can follow, while a cut-in still gets its braking within a few steps (at
+    10 m/s^3 the paper's Fig. 7 minimum gaps fell by 2.7-3.9 m, at 25 m/s^3 by 1.0-1.4 m).
+    Inside follow mode the paper's laws act unchanged; the MPCs see the applied command as
+    ``u(k-1)``."""
     failsafe: FailSafeParams = field(default_factory=FailSafeParams)
     """Responses to invalid, stale and lost inputs (:mod:`acc_sumo.controller.failsafe`)."""
     limit_to_set_speed: bool = False

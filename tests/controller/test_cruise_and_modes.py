@@ -97,6 +97,6 @@ def test_a_mode_switch_is_bumpless_then_the_law_acts_unchanged():
         commands.append(acc.step(_obs(0.05 * k, target)))
         laws.append(law.step(_obs(0.05 * k, target)))
     steps = [abs(b - a) for a, b in zip([previous, *commands], commands, strict=False)]
-    assert max(steps[:5]) <= 10.0 * 0.05 + 1e-9
+    assert max(steps[:5]) <= 25.0 * 0.05 + 1e-9
     assert laws[0] < previous - 2.0  # without the transfer the command jumps
     assert commands[-1] == pytest.approx(laws[-1], abs=0.05)  # then the law, unchanged
