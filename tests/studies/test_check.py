@@ -94,3 +94,16 @@ def test_check_with_aeb_reports_each_maneuver_without_and_with_it(tmp_path, caps
     assert sorted(rows["param.column"]) == ["lqr", "lqr+aeb"]
     again = main([*argv, "--out", str(out), "--quiet"])  # its own folder: run afresh
     assert again in (0, 1)
+
+
+@pytest.mark.slow
+def test_the_mpcs_pass_every_shipped_maneuver_on_default_sensors(tmp_path):
+    """The whole suite (issue 10's done-criterion): both MPCs pass every maneuver with the
+    default highway fusion. The LQR's failures (a braking lead) are its steady-state error and
+    are not asserted here."""
+    out = tmp_path / "check"
+    code = main(["check", str(SUITE), "--controllers", "constant,dynamic", "--out", str(out), "--quiet"])
+    table = pd.read_csv(out / "check.csv")
+    failed = table[~table["passed"]]
+    assert failed.empty, failed[["maneuver", "controller", "criterion", "value"]].to_string()
+    assert code == 0
