@@ -102,7 +102,8 @@ def test_the_mpcs_pass_every_shipped_maneuver_on_default_sensors(tmp_path):
     default highway fusion. The LQR's failures (a braking lead) are its steady-state error and
     are not asserted here."""
     out = tmp_path / "check"
-    code = main(["check", str(SUITE), "--controllers", "constant,dynamic", "--out", str(out), "--quiet"])
+    argv = ["check", str(SUITE), "--controllers", "constant,dynamic", "--out", str(out)]
+    code = main([*argv, "--quiet"])
     table = pd.read_csv(out / "check.csv")
     failed = table[~table["passed"]]
     assert failed.empty, failed[["maneuver", "controller", "criterion", "value"]].to_string()
