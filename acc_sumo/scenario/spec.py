@@ -714,6 +714,7 @@ class Scenario:
             lambda: _setting_problems(scenario, step_given),
             lambda: _start_problems(scenario),
             lambda: _lone_lead_problems(scenario),
+            lambda: _lane_change_problems(scenario),
         ]
         for stage in stages:
             items = stage()
@@ -919,6 +920,49 @@ def _start_problems(sc: Scenario) -> list[tuple[Loc, str]]:
         if x > last_m:
             where = f"the person would stand at {_fmt(x)} m along the road, but {road}"
             items.append((("pedestrians", i, "gap_m"), f"beyond the road end: {where}"))
+    return items
+
+
+def _lane_at(v: VehicleSpec, t_s: float) -> int:
+    """The lane a scripted vehicle is in (or moving to) at ``t_s``."""
+    lane = v.lane
+    for change in v.lane_changes:
+        if change.at_s <= t_s:
+            lane = change.to_lane
+    return lane
+
+
+def _lane_change_problems(sc: Scenario) -> list[tuple[Loc, str]]:
+    """A scripted lane change must not start with the mover's body overlapping another body in
+    the lane it moves into: another scripted vehicle (both positions follow from their
+    profiles), or the ego at t = 0. SUMO would merge them. Overlaps that depend on the ego's
+    own motion cannot be known here: the run reports them (``lane_change_into_occupied``).
+    """
+    items: list[tuple[Loc, str]] = []
+    for i, v in enumerate(sc.vehicles):
+        for j, change in enumerate(v.lane_changes):
+            t = change.at_s
+            front = sc.vehicle_start_front_m(v) + v.distance_at(t)
+            body = (front - v.length_m, front)
+            others = [
+                (f"vehicles[{k}] ('{o.id}')", sc.vehicle_start_front_m(o) + o.distance_at(t), o)
+                for k, o in enumerate(sc.vehicles)
+                if o is not v and _lane_at(o, t - 1e-9) == change.to_lane
+            ]
+            bodies = [(name, (x - o.length_m, x)) for name, x, o in others]
+            if t == 0.0 and sc.ego.lane == change.to_lane:
+                bodies.append(("the ego", (sc.ego_start_m - sc.ego.length_m, sc.ego_start_m)))
+            for name, other in bodies:
+                if _overlap(body, other):
+                    where = ("vehicles", i, "lane_changes", j, "at_s")
+                    items.append(
+                        (
+                            where,
+                            f"the lane change into lane {change.to_lane} at {_fmt(t)} s starts "
+                            f"with '{v.id}' ({_span(body)}) beside {name} ({_span(other)}): "
+                            "their bodies overlap; start it earlier or later",
+                        )
+                    )
     return items
 
 

@@ -351,3 +351,36 @@ def test_braking_limit_is_the_adapters() -> None:
     from acc_sumo.traffic.sumo import TRAFFIC_MAX_DECEL_MPS2
 
     assert MAX_PROFILE_DECEL_MPS2 == TRAFFIC_MAX_DECEL_MPS2
+
+
+def _two_cars(at_s: float, gap_b_m: float, speed_b_mps: float) -> dict:
+    return {
+        "title": "t",
+        "duration_s": 10.0,
+        "road": {"lanes": 2},
+        "ego": {"speed_mps": 20.0, "set_speed_mps": 20.0},
+        "vehicles": [
+            {"id": "a", "lane": 0, "gap_m": 40.0, "speed_mps": 20.0},
+            {
+                "id": "b",
+                "lane": 1,
+                "gap_m": gap_b_m,
+                "speed_mps": speed_b_mps,
+                "lane_changes": [{"at_s": at_s, "to_lane": 0, "duration_s": 2.0}],
+            },
+        ],
+    }
+
+
+def test_a_lane_change_that_starts_overlapping_a_scripted_car_is_refused() -> None:
+    with pytest.raises(ScenarioError, match=r"vehicles\[1\]\.lane_changes\[0\]\.at_s.*overlap"):
+        parse_scenario(_two_cars(5.0, 30.0, 22.0))  # b draws level with a at 5 s
+
+
+def test_a_lane_change_that_starts_overlapping_the_ego_is_refused() -> None:
+    with pytest.raises(ScenarioError, match="beside the ego"):
+        parse_scenario(_two_cars(0.0, -2.0, 20.0))
+
+
+def test_a_lane_change_into_free_space_loads() -> None:
+    assert parse_scenario(_two_cars(2.0, 30.0, 22.0)).vehicles[1].lane_changes[0].at_s == 2.0
