@@ -348,9 +348,9 @@ def _add_run_parser(commands: argparse._SubParsersAction) -> None:
         "--sensors",
         choices=SENSORS,
         default="fusion",
-        help="perception: 'fusion' is radar + camera through the paper's preprocessing and "
-        "decision-level fusion; 'ideal' gives the controller SUMO's ground truth "
-        "(default: %(default)s)",
+        help="perception: 'fusion' is radar + camera through preprocessing and decision-level "
+        "fusion ([sensors] fusion_rule: the highway rule by default, or the paper's Eq. 8); "
+        "'ideal' gives the controller SUMO's ground truth (default: %(default)s)",
     )
     run.add_argument(
         "--out", metavar="DIR", help="output folder (default: results/<scenario>_<controller>)"
@@ -447,14 +447,7 @@ def _add_compare_parser(commands: argparse._SubParsersAction) -> None:
         "inter distance with safe distance, distance error, dynamic weights).",
     )
     comparison.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario files")
-    comparison.add_argument(
-        "--controllers",
-        default="lqr,constant,dynamic",
-        help="comma-separated controllers (default: %(default)s)",
-    )
-    comparison.add_argument(
-        "--sensors", choices=SENSORS, default="fusion", help="perception (default: %(default)s)"
-    )
+    _add_controllers_and_sensors(comparison)
     comparison.add_argument(
         "--solver", choices=SOLVERS, default=None, help="QP back-end of the MPC controllers"
     )
@@ -560,6 +553,22 @@ def _add_summarize_parser(commands: argparse._SubParsersAction) -> None:
     summarize.set_defaults(handler=_command_summarize)
 
 
+def _add_controllers_and_sensors(parser: argparse.ArgumentParser) -> None:
+    """``--controllers`` (a comma-separated list) and ``--sensors`` of the multi-run commands."""
+    parser.add_argument(
+        "--controllers",
+        default="lqr,constant,dynamic",
+        help="comma-separated controllers (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--sensors",
+        choices=SENSORS,
+        default="fusion",
+        help="perception: radar + camera fusion (highway rule unless a scenario's [sensors] "
+        "says fusion_rule = 'paper'), or 'ideal' SUMO truth (default: %(default)s)",
+    )
+
+
 def _add_safety_options(parser: argparse.ArgumentParser) -> None:
     """``--authority`` and ``--aeb`` (production behaviour; the paper presets have neither)."""
     parser.add_argument(
@@ -594,14 +603,7 @@ def _add_check_parser(commands: argparse._SubParsersAction) -> None:
         default="scenarios/maneuvers",
         help="folder of maneuver files (default: %(default)s)",
     )
-    check.add_argument(
-        "--controllers",
-        default="lqr,constant,dynamic",
-        help="comma-separated controllers (default: %(default)s)",
-    )
-    check.add_argument(
-        "--sensors", choices=SENSORS, default="fusion", help="perception (default: %(default)s)"
-    )
+    _add_controllers_and_sensors(check)
     check.add_argument(
         "--workers", type=_positive_int, default=None, help="worker processes (default: cores)"
     )

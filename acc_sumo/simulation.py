@@ -47,8 +47,9 @@ class SimulationSettings:
     controller: str = "lqr"
     """Follow law (``acc-sumo run --controller``)."""
     sensors: str = "fusion"
-    """Perception (``acc-sumo run --sensors``): ``fusion`` is radar + camera through the paper's
-    preprocessing and decision-level fusion; ``ideal`` hands the controller SUMO's truth."""
+    """Perception (``acc-sumo run --sensors``): ``fusion`` is radar + camera through
+    preprocessing and decision-level fusion (``[sensors] fusion_rule``: the highway rule by
+    default, or the paper's Eq. 8); ``ideal`` hands the controller SUMO's truth."""
     solver: str | None = None
     """QP back-end of the MPC controllers (``None``: the default back-end)."""
     constant_weights: Weights | None = None
