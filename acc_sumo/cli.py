@@ -7,7 +7,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from acc_sumo.controller import FOLLOW_LAWS, SOLVERS
+from acc_sumo.controller import CONTROLLERS, SOLVERS
 from acc_sumo.metrics import SENSING_SOURCES, SUMMARY_KEYS
 from acc_sumo.safety import AUTHORITY_PROFILES
 from acc_sumo.scenario import ScenarioError, load_scenario
@@ -195,11 +195,11 @@ def _command_fusion_figure(args: argparse.Namespace) -> int:
 def _controller_list(text: str) -> list[str]:
     """``--controllers a,b,c``, each a known follow law."""
     controllers = [c.strip() for c in text.split(",") if c.strip()]
-    unknown = sorted(set(controllers) - set(FOLLOW_LAWS))
+    unknown = sorted(set(controllers) - set(CONTROLLERS))
     if unknown or not controllers:
         raise UserInputError(
             f"--controllers: unknown {', '.join(unknown) or '(none given)'}; "
-            f"choose from {', '.join(sorted(FOLLOW_LAWS))}"
+            f"choose from {', '.join(list(CONTROLLERS))}"
         )
     return controllers
 
@@ -235,11 +235,11 @@ def _command_compare(args: argparse.Namespace) -> int:
     from acc_sumo.studies.progress import ProgressBar
 
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
-    unknown = sorted(set(controllers) - set(FOLLOW_LAWS))
+    unknown = sorted(set(controllers) - set(CONTROLLERS))
     if unknown or not controllers:
         raise UserInputError(
             f"--controllers: unknown {', '.join(unknown) or '(none given)'}; "
-            f"choose from {', '.join(sorted(FOLLOW_LAWS))}"
+            f"choose from {', '.join(list(CONTROLLERS))}"
         )
     for path in args.scenarios:
         load_scenario(path)  # every file checked before any simulation time is spent
@@ -326,10 +326,12 @@ def _add_run_parser(commands: argparse._SubParsersAction) -> None:
     run.add_argument("scenario", help="scenario TOML file, e.g. scenarios/cut_in/paper_fig7.toml")
     run.add_argument(
         "--controller",
-        choices=sorted(FOLLOW_LAWS),
+        choices=list(CONTROLLERS),
         default="lqr",
         help="follow-mode (FC) upper controller: 'lqr' (Eq. 12), 'constant' (constant-weight "
-        "MPC) or 'dynamic' (fuzzy-weight MPC) (default: %(default)s)",
+        "MPC) or 'dynamic' (fuzzy-weight MPC); or a SUMO model driving the ego as a peer "
+        "('sumo-acc', 'sumo-cacc', 'sumo-idm', 'sumo-eidm', 'sumo-krauss'; no plant, no "
+        "sensors; [ego] sumo_model sets its parameters) (default: %(default)s)",
     )
     run.add_argument(
         "--solver",
@@ -421,7 +423,7 @@ def _add_fusion_figure_parser(commands: argparse._SubParsersAction) -> None:
     )
     fusion.add_argument(
         "--controller",
-        choices=sorted(FOLLOW_LAWS),
+        choices=list(CONTROLLERS),
         default="lqr",
         help="follow-mode controller (default: %(default)s)",
     )

@@ -130,6 +130,10 @@ class TrafficTruth:
     """Every person (``lane`` -1, ``v_mps`` their longitudinal speed, 0 when crossing)."""
     collisions: tuple[str, ...]
     """Ids of vehicles SUMO reports in a collision with the ego during the last step."""
+    v_ego_mps: float = math.nan
+    """SUMO's ego speed (the plant's when our plant drives it)."""
+    a_ego_mps2: float = math.nan
+    """SUMO's ego acceleration over the last step."""
     lane_changes_into_occupied: tuple[str, ...] = ()
     """Ids of vehicles that started a scripted lane change during the last step into space
     another body (the ego included) takes up during the manoeuvre, at the speeds of its start."""

@@ -19,7 +19,13 @@ from typing import ClassVar
 
 import pandas as pd
 
-from acc_sumo.controller import PRESETS, FollowLawOptions, UpperController, make_controller
+from acc_sumo.controller import (
+    PRESETS,
+    SUMO_PEERS,
+    FollowLawOptions,
+    UpperController,
+    make_controller,
+)
 from acc_sumo.controller.presets import Weights
 from acc_sumo.faults import Fault, FaultSchedule
 from acc_sumo.faults.perception import FaultyPerception
@@ -242,12 +248,105 @@ def run_scenario(
     """Simulate ``scenario`` in closed loop; ``progress`` is called with each new time."""
     settings = settings or SimulationSettings()
     wall_start = time.perf_counter()
-    loop = ClosedLoop(scenario, settings)
-    with SumoTraffic(scenario, settings.network_cache_dir) as traffic:
+    ego_model = SUMO_PEERS.get(settings.controller)
+    loop = ClosedLoop(scenario, settings) if ego_model is None else SumoPeerLoop(scenario, settings)
+    with SumoTraffic(scenario, settings.network_cache_dir, ego_model) as traffic:
         ended_by = loop.run(traffic, progress)
     trace = loop.recorder.table()
     metrics = loop.metrics(trace, ended_by, time.perf_counter() - wall_start)
     return RunResult(trace=trace, metrics=metrics)
+
+
+class SumoPeerLoop:
+    """SUMO's own car-following model drives the ego (``--controller sumo-acc`` and the other
+    peers): no plant, no sensors, no controller of ours, the same trace columns where they mean
+    the same (the ego's motion is SUMO's; ``mode`` is ``follow`` while a true in-path target is
+    within the radar's range, else ``cruise``; the command columns are NaN)."""
+
+    def __init__(self, scenario: Scenario, settings: SimulationSettings) -> None:
+        self.scenario, self.settings = scenario, settings
+        self.timing = settings.timing(scenario)
+        self.in_path = InPathParams(ego_width_m=scenario.ego.width_m)
+        self.recorder = PeerRecorder(self.timing, self.in_path)
+
+    def run(self, traffic: SumoTraffic, progress: Callable[[float], None] | None) -> str:
+        """Step SUMO until the scenario's end, a collision or the road's end."""
+        deadline = _Deadline(self.settings.timeout_s)
+        truth = traffic.start()
+        self.recorder.reset(truth.a_ego_mps2)
+        n_steps = round(self.scenario.duration_s / self.timing.step_s)
+        for k in range(n_steps + 1):
+            row = self.recorder.record(truth)
+            if progress is not None:
+                progress(truth.t_s)
+            if row["collision"]:
+                return "collision"
+            if truth.x_ego_m >= self.scenario.road.length_m - END_OF_ROAD_MARGIN_M:
+                return "end_of_road"
+            if k == n_steps:
+                return "duration"
+            deadline.check(truth.t_s)
+            truth = traffic.step()
+        return "duration"
+
+    def metrics(self, trace: pd.DataFrame, ended_by: str, wall_time_s: float) -> dict:
+        """The trace's metrics and what ran (no block counters: SUMO drove)."""
+        scenario, settings = self.scenario, self.settings
+        context = RunContext(self.timing.step_s, scenario.ego.set_speed_mps, settings.vehicle)
+        return {
+            **run_metrics(trace, context),
+            "ended_by": ended_by,
+            "controller": settings.controller,
+            "sensors": "sumo",
+            "preset": scenario.preset,
+            "scenario": scenario.title,
+            "wall_time_s": wall_time_s,
+        }
+
+
+class PeerRecorder:
+    """The trace of a SUMO peer run: SUMO's ego and the true in-path target."""
+
+    def __init__(self, timing: Timing, in_path: InPathParams) -> None:
+        self.timing, self.in_path = timing, in_path
+        self.reset(0.0)
+
+    def reset(self, a_start_mps2: float) -> None:
+        self.rows: list[dict] = []
+        self._a_previous = a_start_mps2
+
+    def table(self) -> pd.DataFrame:
+        return pd.DataFrame(self.rows)
+
+    def record(self, truth: TrafficTruth) -> dict:
+        target = in_path_vehicle(truth, self.in_path)
+        gap = target.gap_m if target is not None else math.nan
+        row = {
+            "t_s": truth.t_s,
+            "x_ego_m": truth.x_ego_m,
+            "x_ego_sumo_m": truth.x_ego_m,
+            "v_ego_mps": truth.v_ego_mps,
+            "a_ego_mps2": truth.a_ego_mps2,
+            "jerk_mps3": (truth.a_ego_mps2 - self._a_previous) / self.timing.step_s,
+            "a_demand_mps2": math.nan,
+            "a_des_mps2": math.nan,
+            "mode": "follow" if target is not None else "cruise",
+            "target_id": target.id if target is not None else "",
+            "gap_m": gap,
+            "v_lead_mps": target.v_mps if target is not None else math.nan,
+            "a_lead_mps2": target.a_mps2 if target is not None else math.nan,
+            "lateral_lead_m": target.lateral_m if target is not None else math.nan,
+            "d_safe_m": math.nan,
+            "dd_m": math.nan,
+            "dv_mps": math.nan,
+            "collision": bool(truth.collisions) or (target is not None and gap <= 0.0),
+            "collision_with": ",".join(truth.collisions)
+            or (target.id if target is not None and gap <= 0.0 else ""),
+            "lane_change_into_occupied": ",".join(truth.lane_changes_into_occupied),
+        }
+        self.rows.append(row)
+        self._a_previous = truth.a_ego_mps2
+        return row
 
 
 class _Deadline:

@@ -58,6 +58,17 @@ FOLLOW_LAWS: dict[str, Callable[[ControllerPreset, FollowLawOptions], FollowLaw]
     "dynamic": _dynamic_mpc,
 }
 """Follow laws by CLI name: LQR (Eq. 12), constant-weight MPC, fuzzy-weight ("dynamic") MPC."""
+SUMO_PEERS: dict[str, str] = {
+    "sumo-acc": "ACC",
+    "sumo-cacc": "CACC",
+    "sumo-idm": "IDM",
+    "sumo-eidm": "EIDM",
+    "sumo-krauss": "Krauss",
+}
+"""SUMO's own car-following models as peers (``--controller sumo-acc``, ...): SUMO drives the
+ego with that model (no plant, no sensors), the value being its ``carFollowModel`` name."""
+CONTROLLERS: tuple[str, ...] = (*FOLLOW_LAWS, *SUMO_PEERS)
+"""Every ``--controller``: the paper's follow laws, then SUMO's models."""
 SOLVERS = tuple(BACKENDS)
 """QP back-ends of ``acc-sumo run --solver``."""
 
@@ -77,10 +88,12 @@ def make_controller(
 
 
 __all__ = [
+    "CONTROLLERS",
     "FOLLOW_LAWS",
     "PRESETS",
     "PRESET_NAMES",
     "SOLVERS",
+    "SUMO_PEERS",
     "AccController",
     "AccParams",
     "ControllerPreset",

@@ -315,6 +315,13 @@ class EgoSpec:
     """Body length (m); the paper's 250 kg platform is small."""
     width_m: Length = 1.4
     """Body width (m)."""
+    sumo_model: Annotated[
+        dict[Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")], Number],
+        Say(noun="SUMO vType attribute"),
+    ] = Field(default_factory=dict)
+    """Attributes of the ego's SUMO vehicle type when SUMO drives it (``--controller sumo-acc``
+    and the other SUMO peers), e.g. ``{ tau = 1.2, accel = 2.0, decel = 4.5 }``; SUMO's
+    defaults for the rest. Unused by the paper's controllers."""
 
 
 @file_model

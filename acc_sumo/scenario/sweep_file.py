@@ -18,7 +18,7 @@ from typing import Annotated, Any, Literal
 import pydantic.dataclasses
 from pydantic import ConfigDict, Field, Strict, model_validator
 
-from acc_sumo.controller import FOLLOW_LAWS
+from acc_sumo.controller import CONTROLLERS
 from acc_sumo.scenario.spec import (
     MODEL_CONFIG,
     Loc,
@@ -151,14 +151,15 @@ class SweepFile:
     scenario: Text
     """The base scenario file, relative to the sweep file."""
     controllers: Annotated[
-        tuple[Annotated[Literal[tuple(FOLLOW_LAWS)], Say(noun="controller")], ...],
+        tuple[Annotated[Literal[CONTROLLERS], Say(noun="controller")], ...],
         Field(min_length=1),
         Say(
             tuple_type='expected an array of controller names, e.g. ["lqr"], got {got}',
-            too_short=f"must name at least one of: {', '.join(FOLLOW_LAWS)}",
+            too_short=f"must name at least one of: {', '.join(CONTROLLERS)}",
         ),
     ]
-    """Follow laws to run each sample with (keys of ``acc_sumo.controller.FOLLOW_LAWS``)."""
+    """Controllers to run each sample with (``acc_sumo.controller.CONTROLLERS``: the paper's
+    follow laws and SUMO's own models)."""
     sensors: Annotated[Literal[tuple(PERCEPTIONS)], Say(noun="sensors")] = "fusion"
     """Perception of every run (``acc-sumo run --sensors``)."""
     samples: Annotated[int, Strict(), Field(ge=1)] = 1

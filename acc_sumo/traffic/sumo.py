@@ -81,15 +81,29 @@ PEDESTRIAN_DEPTH_M = 0.3
 _running = False
 
 
-def _routes_xml(scenario: Scenario) -> str:
+def _ego_type_xml(scenario: Scenario, ego_model: str | None) -> str:
+    """The ego's vehicle type: without a will of its own (our plant moves it), or driven by
+    SUMO's ``ego_model`` toward the set speed with the scenario's ``[ego] sumo_model``
+    attributes (SUMO's defaults for the rest: minGap 2.5 m, accel 2.6, decel 4.5 m/s^2, ...)."""
+    ego = scenario.ego
+    head = f'  <vType id="ego_type" length="{ego.length_m!r}" width="{ego.width_m!r}" '
+    if ego_model is None:
+        return head + (
+            f'minGap="0" accel="20" decel="20" emergencyDecel="20" sigma="0" '
+            f'maxSpeed="{_MAX_SPEED}" latAlignment="center" color="1,0,0"/>'
+        )
+    attributes = {"sigma": 0.0, **ego.sumo_model}
+    extra = " ".join(f'{name}="{value!r}"' for name, value in attributes.items())
+    return head + (
+        f'carFollowModel="{ego_model}" maxSpeed="{ego.set_speed_mps!r}" {extra} '
+        'latAlignment="center" color="1,0,0"/>'
+    )
+
+
+def _routes_xml(scenario: Scenario, ego_model: str | None = None) -> str:
     """SUMO route file: vehicle types, the one route, the ego and the traffic at t = 0."""
     ego = scenario.ego
-    lines = [
-        "<routes>",
-        f'  <vType id="ego_type" length="{ego.length_m!r}" width="{ego.width_m!r}" '
-        f'minGap="0" accel="20" decel="20" emergencyDecel="20" sigma="0" maxSpeed="{_MAX_SPEED}" '
-        'latAlignment="center" color="1,0,0"/>',
-    ]
+    lines = ["<routes>", _ego_type_xml(scenario, ego_model)]
     for vehicle in scenario.vehicles:
         decel = vehicle_decel_mps2(vehicle)
         emergency = max(TRAFFIC_EMERGENCY_DECEL_MPS2, decel)
@@ -120,8 +134,15 @@ def _routes_xml(scenario: Scenario) -> str:
 class SumoTraffic:
     """A running SUMO simulation of one scenario (libsumo allows one per process)."""
 
-    def __init__(self, scenario: Scenario, network_cache_dir: Path | None = None) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        network_cache_dir: Path | None = None,
+        ego_model: str | None = None,
+    ) -> None:
         self.scenario = scenario
+        self.ego_model = ego_model
+        """SUMO car-following model that drives the ego (a SUMO peer), or None: our plant."""
         self.network_cache_dir = network_cache_dir
         self._specs = {vehicle.id: vehicle for vehicle in scenario.vehicles}
         self._step_index = 0
@@ -140,7 +161,7 @@ class SumoTraffic:
         network = build_network(self.scenario.road, self.network_cache_dir)
         self._tmp = tempfile.TemporaryDirectory(prefix="acc-sumo-")
         routes = Path(self._tmp.name) / "scenario.rou.xml"
-        routes.write_text(_routes_xml(self.scenario))
+        routes.write_text(_routes_xml(self.scenario, self.ego_model))
         libsumo.start(self._sumo_command(network, routes))
         _running = True
         for person in self.scenario.pedestrians:
@@ -159,7 +180,8 @@ class SumoTraffic:
         if missing:
             self.close()
             raise RuntimeError(f"SUMO did not insert {sorted(missing)}")
-        libsumo.vehicle.setSpeedMode(EGO_ID, 0)
+        if self.ego_model is None:
+            libsumo.vehicle.setSpeedMode(EGO_ID, 0)
         libsumo.vehicle.setLaneChangeMode(EGO_ID, 0)
         for vehicle in self.scenario.vehicles:
             libsumo.vehicle.setLaneChangeMode(vehicle.id, 0)
@@ -204,8 +226,9 @@ class SumoTraffic:
         self.close()
 
     # --- stepping ---------------------------------------------------------------------------
-    def step(self, x_ego_m: float, v_ego_mps: float) -> TrafficTruth:
-        """Advance one step: traffic acts, the ego is placed at the plant's new state."""
+    def step(self, x_ego_m: float | None = None, v_ego_mps: float | None = None) -> TrafficTruth:
+        """Advance one step: traffic acts, the ego is placed at the plant's new state (or, for
+        a SUMO peer, called without a state, SUMO drives it)."""
         step_s = self.scenario.step_s
         t_now = self._step_index * step_s
         t_next = t_now + step_s
@@ -216,11 +239,11 @@ class SumoTraffic:
                 continue
             libsumo.vehicle.setSpeed(vehicle.id, vehicle.speed_at(t_next))
             self._start_due_lane_changes(vehicle, t_now, t_next)
-        lane = self.scenario.ego.lane
-        libsumo.vehicle.moveToXY(
-            EGO_ID, EDGE_ID, lane, x_ego_m, self._lane_centre_y[lane], angle=90.0, keepRoute=1
-        )
-        libsumo.vehicle.setSpeed(EGO_ID, v_ego_mps)
+        if x_ego_m is not None and v_ego_mps is not None:
+            lane = self.scenario.ego.lane
+            y_lane = self._lane_centre_y[lane]
+            libsumo.vehicle.moveToXY(EGO_ID, EDGE_ID, lane, x_ego_m, y_lane, 90.0, keepRoute=1)
+            libsumo.vehicle.setSpeed(EGO_ID, v_ego_mps)
         self._place_pedestrians(t_next)
         libsumo.simulationStep()
         self._step_index += 1
@@ -329,5 +352,7 @@ class SumoTraffic:
             vehicles=tuple(vehicles),
             pedestrians=tuple(pedestrians),
             collisions=collisions,
+            v_ego_mps=libsumo.vehicle.getSpeed(EGO_ID),
+            a_ego_mps2=libsumo.vehicle.getAcceleration(EGO_ID),
             lane_changes_into_occupied=occupied_starts,
         )
