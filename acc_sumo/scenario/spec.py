@@ -606,6 +606,41 @@ def _whole_substeps(step_s: float) -> float:
     return step_s
 
 
+CAR_FOLLOW_MODELS = ("Krauss", "IDM", "EIDM", "ACC", "CACC", "W99", "Wiedemann", "KraussPS")
+"""SUMO car-following models a ``[[flows]]`` table may name."""
+
+
+@file_model
+class FlowSpec:
+    """Background traffic (``[[flows]]``): SUMO inserts it at the road start and drives it with
+    its own models (car following, and lane changes when ``lane_change``), seeded by ``seed``."""
+
+    id: SumoId
+    """Flow id; its vehicles are named ``<id>.<n>`` by SUMO."""
+    lanes: Annotated[tuple[Lane, ...], Field(min_length=1)]
+    """Lanes it enters on (one SUMO flow per lane, each at the given rate)."""
+    vehicles_per_hour: Annotated[float, Strict(), Field(gt=0, le=3600)]
+    """Insertion rate per lane (veh/h; at most one a second)."""
+    speed_mps: Speed
+    """Mean desired speed (m/s)."""
+    speed_dev: Annotated[float, Strict(), Field(ge=0, le=0.5)] = 0.1
+    """Relative standard deviation of the desired speed between vehicles (-)."""
+    car_follow_model: Annotated[Literal[CAR_FOLLOW_MODELS], Say(noun="car-following model")] = (
+        "Krauss"
+    )
+    """SUMO car-following model of its vehicles (SUMO's default parameters)."""
+    lane_change: Annotated[bool, Strict()] = True
+    """SUMO's lane-change model decides (so cut-ins happen naturally); false keeps lanes."""
+    begin_s: NonNegative = 0.0
+    """First insertion time (s)."""
+    end_s: Positive | None = absent()
+    """Last insertion time (s); default: the scenario's end."""
+    length_m: Length = 4.5
+    """Body length of its vehicles (m)."""
+    width_m: Length = 1.8
+    """Body width of its vehicles (m)."""
+
+
 @file_model
 class FaultSpec:
     """One injected fault (``[[faults]]``): what the ACC receives goes wrong, SUMO does not."""
@@ -702,6 +737,8 @@ class Scenario:
     """People crossing the road."""
     sensors: Sensors = Field(default_factory=SensorSettings)
     """Radar, camera and weather settings (``[sensors]``; the default profile if absent)."""
+    flows: Annotated[tuple[FlowSpec, ...], Say(hint=" (write [[flows]], not [flows])")] = ()
+    """Background traffic driven by SUMO (``[[flows]]``)."""
     faults: Annotated[tuple[FaultSpec, ...], Say(hint=" (write [[faults]], not [faults])")] = ()
     """Injected faults (``[[faults]]``)."""
     safety: SafetySpec = Field(default_factory=SafetySpec)
@@ -802,6 +839,8 @@ def _lane_problems(sc: Scenario) -> list[tuple[Loc, str]]:
             (("vehicles", i, "lane_changes", j, "to_lane"), change.to_lane)
             for j, change in enumerate(v.lane_changes)
         ]
+    for i, flow in enumerate(sc.flows):
+        used += [(("flows", i, "lanes", j), lane) for j, lane in enumerate(flow.lanes)]
     return [
         (loc, f"lane {lane} does not exist: {_lanes_text(lanes)}")
         for loc, lane in used
@@ -813,6 +852,7 @@ def _id_problems(sc: Scenario) -> list[tuple[Loc, str]]:
     """Ids are unique among vehicles and people together, and none is the ego's."""
     users = [("vehicles", i, v.id, "vehicle") for i, v in enumerate(sc.vehicles)]
     users += [("pedestrians", i, p.id, "pedestrian") for i, p in enumerate(sc.pedestrians)]
+    users += [("flows", i, f.id, "flow") for i, f in enumerate(sc.flows)]
     seen: dict[str, str] = {}
     items: list[tuple[Loc, str]] = []
     for table, i, uid, kind in users:
@@ -980,7 +1020,7 @@ def _lone_lead_problems(sc: Scenario) -> list[tuple[Loc, str]]:
     has nothing left to follow. Its position is known from its speed profile (an upper bound:
     SUMO may lag behind the profile, never run ahead of it).
     """
-    if len(sc.vehicles) != 1 or sc.pedestrians:
+    if len(sc.vehicles) != 1 or sc.pedestrians or sc.flows:
         return []
     (v,) = sc.vehicles
     start = sc.vehicle_start_front_m(v)

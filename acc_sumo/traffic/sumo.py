@@ -31,10 +31,14 @@ import libsumo
 from acc_sumo.scenario import Scenario, VehicleSpec
 from acc_sumo.scenario import spec as scenario_spec
 from acc_sumo.signals import TrafficTruth, VehicleTruth
-from acc_sumo.traffic.road import EDGE_ID, build_network
+from acc_sumo.traffic.road import EDGE_ID, LANE_SPEED_LIMIT_MPS, build_network
 
 EGO_ID = scenario_spec.EGO_ID
 """SUMO id of the host vehicle (defined with the scenario rules, which reserve it)."""
+EGO_DECEL_MPS2 = 9.0
+"""The ego type's braking capability as SUMO's followers judge it (their safe gaps assume the
+leader may brake this hard): about what the plant's friction brake gives. It does not limit the
+ego, which our plant moves."""
 LATERAL_RESOLUTION_M = 0.4
 """Sublane width of SUMO's sublane model: lane changes move vehicles laterally over time."""
 TRAFFIC_ACCEL_MPS2 = 4.0
@@ -65,6 +69,8 @@ def vehicle_decel_mps2(vehicle: VehicleSpec) -> float:
     A small margin (1 %) keeps SUMO's per-step speed reduction from clipping the profile by a
     rounding error."""
     return max(TRAFFIC_DECEL_MPS2, 1.01 * profile_max_decel_mps2(vehicle))
+
+
 LANE_CHANGE_LATERAL_ACCEL_MPS2 = 10.0
 """Lateral acceleration of a lane change: high, so the lateral speed is almost constant at
 ``lane_width / duration`` and a lane change lasts close to its ``duration_s``."""
@@ -89,7 +95,8 @@ def _ego_type_xml(scenario: Scenario, ego_model: str | None) -> str:
     head = f'  <vType id="ego_type" length="{ego.length_m!r}" width="{ego.width_m!r}" '
     if ego_model is None:
         return head + (
-            f'minGap="0" accel="20" decel="20" emergencyDecel="20" sigma="0" '
+            f'minGap="0" accel="20" decel="{EGO_DECEL_MPS2!r}" '
+            f'emergencyDecel="{EGO_DECEL_MPS2!r}" sigma="0" '
             f'maxSpeed="{_MAX_SPEED}" latAlignment="center" color="1,0,0"/>'
         )
     attributes = {"sigma": 0.0, **ego.sumo_model}
@@ -127,8 +134,39 @@ def _routes_xml(scenario: Scenario, ego_model: str | None = None) -> str:
             f'departPos="{scenario.vehicle_start_front_m(vehicle)!r}" '
             f'departSpeed="{vehicle.speed_mps!r}" insertionChecks="none"/>'
         )
+    lines += _flow_xml(scenario)
     lines.append("</routes>")
     return "\n".join(lines) + "\n"
+
+
+def _flow_xml(scenario: Scenario) -> list[str]:
+    """Vehicle types and one ``<flow>`` per (flow, lane): SUMO inserts them at the road start
+    and drives them. The desired speed is ``speed_mps`` times a factor drawn per vehicle with
+    ``speed_dev`` (``speedFactor`` is relative to the lane's 70 m/s limit); without
+    ``lane_change`` every lane-change motive is switched off."""
+    lines: list[str] = []
+    for flow in scenario.flows:
+        keep_lane = (
+            ""
+            if flow.lane_change
+            else (' lcStrategic="-1" lcCooperative="0" lcSpeedGain="0" lcKeepRight="0"')
+        )
+        factor = flow.speed_mps / LANE_SPEED_LIMIT_MPS
+        lines.append(
+            f'  <vType id="flow_type_{flow.id}" length="{flow.length_m!r}" '
+            f'width="{flow.width_m!r}" carFollowModel="{flow.car_follow_model}" '
+            f'speedFactor="{factor!r}" speedDev="{flow.speed_dev!r}" '
+            f'latAlignment="center"{keep_lane}/>'
+        )
+    for flow in scenario.flows:
+        end = flow.end_s if flow.end_s is not None else scenario.duration_s
+        for lane in flow.lanes:
+            lines.append(
+                f'  <flow id="{flow.id}_lane{lane}" type="flow_type_{flow.id}" route="main" '
+                f'begin="{flow.begin_s!r}" end="{end!r}" vehsPerHour="{flow.vehicles_per_hour!r}" '
+                f'departLane="{lane}" departPos="base" departSpeed="desired"/>'
+            )
+    return lines
 
 
 class SumoTraffic:
@@ -150,6 +188,7 @@ class SumoTraffic:
         self._lane_centre_y: dict[int, float] = {}
         self._pending_lane_changes: dict[str, list] = {}
         self._occupied_starts: list[str] = []
+        self._flow_bodies: dict[str, tuple[float, float]] = {}
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
 
     # --- life cycle -------------------------------------------------------------------------
@@ -285,6 +324,7 @@ class SumoTraffic:
         The scripted lane change is still carried out as written (a cut-in is as aggressive as
         its file says); the overlap is reported as an event in the trace and the metrics.
         """
+
         def body(vehicle_id: str, length_m: float) -> tuple[float, float, float]:
             x_front = libsumo.vehicle.getPosition(vehicle_id)[0]
             return x_front - length_m, x_front, libsumo.vehicle.getSpeed(vehicle_id)
@@ -309,6 +349,18 @@ class SumoTraffic:
         return False
 
     # --- reading ----------------------------------------------------------------------------
+    def _body(self, vehicle_id: str) -> tuple[float, float]:
+        """Length and width of a vehicle: its scenario spec's, or (a flow's vehicle) SUMO's,
+        asked once."""
+        spec = self._specs.get(vehicle_id)
+        if spec is not None:
+            return spec.length_m, spec.width_m
+        body = self._flow_bodies.get(vehicle_id)
+        if body is None:
+            body = libsumo.vehicle.getLength(vehicle_id), libsumo.vehicle.getWidth(vehicle_id)
+            self._flow_bodies[vehicle_id] = body
+        return body
+
     def _truth(
         self, collisions: tuple[str, ...], occupied_starts: tuple[str, ...] = ()
     ) -> TrafficTruth:
@@ -317,18 +369,18 @@ class SumoTraffic:
         for vehicle_id in libsumo.vehicle.getIDList():
             if vehicle_id == EGO_ID:
                 continue
-            spec = self._specs[vehicle_id]
+            length_m, width_m = self._body(vehicle_id)
             x, y = libsumo.vehicle.getPosition(vehicle_id)
             vehicles.append(
                 VehicleTruth(
                     id=vehicle_id,
                     lane=libsumo.vehicle.getLaneIndex(vehicle_id),
-                    gap_m=(x - spec.length_m) - x_ego,
+                    gap_m=(x - length_m) - x_ego,
                     lateral_m=y - y_ego,
                     v_mps=libsumo.vehicle.getSpeed(vehicle_id),
                     a_mps2=libsumo.vehicle.getAcceleration(vehicle_id),
-                    length_m=spec.length_m,
-                    width_m=spec.width_m,
+                    length_m=length_m,
+                    width_m=width_m,
                 )
             )
         pedestrians = []
