@@ -13,6 +13,7 @@ from acc_sumo.safety import AUTHORITY_PROFILES
 from acc_sumo.scenario import ScenarioError, load_scenario
 from acc_sumo.simulation import SENSORS, SimulationSettings, run_scenario
 from acc_sumo.traffic.road import NetworkBuildError
+from acc_sumo.traffic.sumo import SUMO_OUTPUTS, SumoOutputs
 
 MAX_WEIGHT = 1e6
 """Largest accepted MPC weight: beyond it the QP's Hessian is too ill-conditioned to solve (and
@@ -73,6 +74,7 @@ def _command_run(args: argparse.Namespace) -> int:
         limit_to_set_speed=args.limit_to_set_speed,
         authority=args.authority,
         aeb=True if args.aeb else None,
+        sumo_outputs=SumoOutputs(out, args.sumo_output),
     )
     progress = None
     bar = None
@@ -105,9 +107,22 @@ def _command_run(args: argparse.Namespace) -> int:
     copy = out / "scenario.toml"
     if not (copy.exists() and copy.samefile(args.scenario)):
         shutil.copyfile(args.scenario, copy)
+    _print_sumo_warnings(result.sumo_log, out)
     if not args.quiet:
         _print_summary(metrics, out)
     return 0
+
+
+SHOWN_SUMO_WARNINGS = 3
+"""How many of SUMO's warnings ``run`` prints; all of them are in ``DIR/sumo.log``."""
+
+
+def _print_sumo_warnings(lines: tuple[str, ...], out: Path) -> None:
+    for line in lines[:SHOWN_SUMO_WARNINGS]:
+        print(f"SUMO: {line}", file=sys.stderr)
+    if len(lines) > SHOWN_SUMO_WARNINGS:
+        more = len(lines) - SHOWN_SUMO_WARNINGS
+        print(f"SUMO: ... {more} more in {out / 'sumo.log'}", file=sys.stderr)
 
 
 def _print_summary(metrics: dict, out: Path) -> None:
@@ -141,6 +156,18 @@ def _weights(text: str) -> tuple[float, float, float]:
             f"(e.g. 10,10,25), got {text!r}"
         )
     return values  # type: ignore[return-value]
+
+
+def _sumo_output_list(text: str) -> tuple[str, ...]:
+    """Parse ``--sumo-output fcd,tripinfo,collisions``."""
+    kinds = tuple(k.strip() for k in text.split(",") if k.strip())
+    unknown = sorted(set(kinds) - set(SUMO_OUTPUTS))
+    if unknown or not kinds:
+        raise argparse.ArgumentTypeError(
+            f"unknown SUMO output {', '.join(unknown) or '(none given)'}; "
+            f"choose from {', '.join(SUMO_OUTPUTS)}"
+        )
+    return kinds
 
 
 def _positive_int(text: str) -> int:
@@ -370,6 +397,7 @@ def _add_run_parser(commands: argparse._SubParsersAction) -> None:
         "command's outputs (files of other names are kept)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    _add_sumo_output_option(run)
     _add_safety_options(run)
     run.set_defaults(handler=_command_run)
 
@@ -568,6 +596,19 @@ def _add_controllers_and_sensors(parser: argparse.ArgumentParser) -> None:
         default="fusion",
         help="perception: radar + camera fusion (highway rule unless a scenario's [sensors] "
         "says fusion_rule = 'paper'), or 'ideal' SUMO truth (default: %(default)s)",
+    )
+
+
+def _add_sumo_output_option(parser: argparse.ArgumentParser) -> None:
+    """``--sumo-output``: SUMO's own outputs beside the trace."""
+    parser.add_argument(
+        "--sumo-output",
+        type=_sumo_output_list,
+        default=(),
+        metavar="KINDS",
+        help="also write SUMO's own outputs into DIR: a comma-separated list of "
+        f"{', '.join(SUMO_OUTPUTS)} (DIR/sumo_<kind>.xml); SUMO's warnings are always "
+        "written to DIR/sumo.log and the first few shown",
     )
 
 

@@ -35,7 +35,7 @@ from acc_sumo.scenario import Scenario
 from acc_sumo.sensors import PERCEPTIONS, Perception, make_perception
 from acc_sumo.sensors.ideal import InPathParams, in_path_vehicle
 from acc_sumo.signals import HostState, Observation, Timing, TrafficTruth, VehicleTruth
-from acc_sumo.traffic.sumo import SumoTraffic
+from acc_sumo.traffic.sumo import SumoOutputs, SumoTraffic
 from acc_sumo.vehicle.lower_controller import LowerController
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
 from acc_sumo.vehicle.plant import ActuatorCommand, ElectricVehiclePlant, PlantState
@@ -79,6 +79,8 @@ class SimulationSettings:
     scenario's ``[safety] authority``, else the preset's (``paper``)."""
     aeb: bool | None = None
     """AEB layer on or off (``--aeb``); ``None``: the scenario's ``[safety] aeb``."""
+    sumo_outputs: SumoOutputs = field(default_factory=SumoOutputs)
+    """SUMO's own outputs to write (``--sumo-output``: FCD, trip info, collisions)."""
 
     def __post_init__(self) -> None:
         if self.sensors not in SENSORS:
@@ -101,6 +103,8 @@ class RunResult:
     """One row per control step (columns: README "Outputs")."""
     metrics: dict
     """Summary numbers (``metrics.json``)."""
+    sumo_log: tuple[str, ...] = ()
+    """SUMO's warnings and errors of the run (written as ``sumo.log``)."""
 
     TRACE_FILE: ClassVar[str] = "trace.parquet"
     METRICS_FILE: ClassVar[str] = "metrics.json"
@@ -113,6 +117,9 @@ class RunResult:
         self.trace.to_parquet(paths["trace"], index=False)
         metrics = {**(extra_metrics or {}), **self.metrics}
         paths["metrics"].write_text(json.dumps(metrics, indent=2) + "\n")
+        if self.sumo_log:
+            paths["sumo_log"] = out_dir / "sumo.log"
+            paths["sumo_log"].write_text("\n".join(self.sumo_log) + "\n")
         return paths
 
 
@@ -250,11 +257,13 @@ def run_scenario(
     wall_start = time.perf_counter()
     ego_model = SUMO_PEERS.get(settings.controller)
     loop = ClosedLoop(scenario, settings) if ego_model is None else SumoPeerLoop(scenario, settings)
-    with SumoTraffic(scenario, settings.network_cache_dir, ego_model) as traffic:
+    traffic = SumoTraffic(scenario, settings.network_cache_dir, ego_model, settings.sumo_outputs)
+    with traffic:
         ended_by = loop.run(traffic, progress)
     trace = loop.recorder.table()
     metrics = loop.metrics(trace, ended_by, time.perf_counter() - wall_start)
-    return RunResult(trace=trace, metrics=metrics)
+    metrics["sumo_warnings"] = len(traffic.warnings)
+    return RunResult(trace=trace, metrics=metrics, sumo_log=traffic.warnings)
 
 
 class SumoPeerLoop:

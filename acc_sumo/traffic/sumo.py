@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import itertools
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -169,6 +170,36 @@ def _flow_xml(scenario: Scenario) -> list[str]:
     return lines
 
 
+SUMO_OUTPUTS: dict[str, str] = {
+    "fcd": "--fcd-output",
+    "tripinfo": "--tripinfo-output",
+    "collisions": "--collision-output",
+}
+"""SUMO's own outputs a run can write (``--sumo-output fcd,tripinfo,collisions``): every
+vehicle's position and speed per step, each trip's summary, each collision."""
+
+
+@dataclass(frozen=True)
+class SumoOutputs:
+    """Which of SUMO's own outputs to write, and where (``<folder>/sumo_<kind>.xml``)."""
+
+    folder: Path | None = None
+    kinds: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.kinds) - set(SUMO_OUTPUTS))
+        if unknown:
+            raise ValueError(f"unknown SUMO outputs {unknown}; choose from {sorted(SUMO_OUTPUTS)}")
+        if self.kinds and self.folder is None:
+            raise ValueError("SUMO outputs need a folder")
+
+    def options(self) -> dict[str, str]:
+        """SUMO command-line options writing the outputs."""
+        if self.folder is None:
+            return {}
+        return {SUMO_OUTPUTS[k]: str(self.folder / f"sumo_{k}.xml") for k in self.kinds}
+
+
 class SumoTraffic:
     """A running SUMO simulation of one scenario (libsumo allows one per process)."""
 
@@ -177,8 +208,12 @@ class SumoTraffic:
         scenario: Scenario,
         network_cache_dir: Path | None = None,
         ego_model: str | None = None,
+        outputs: SumoOutputs | None = None,
     ) -> None:
         self.scenario = scenario
+        self.outputs = outputs or SumoOutputs()
+        self.warnings: tuple[str, ...] = ()
+        """SUMO's warnings and errors of the run (its error log), read when it closes."""
         self.ego_model = ego_model
         """SUMO car-following model that drives the ego (a SUMO peer), or None: our plant."""
         self.network_cache_dir = network_cache_dir
@@ -190,6 +225,7 @@ class SumoTraffic:
         self._occupied_starts: list[str] = []
         self._flow_bodies: dict[str, tuple[float, float]] = {}
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
+        self._log = Path("sumo.log")
 
     # --- life cycle -------------------------------------------------------------------------
     def start(self) -> TrafficTruth:
@@ -201,6 +237,7 @@ class SumoTraffic:
         self._tmp = tempfile.TemporaryDirectory(prefix="acc-sumo-")
         routes = Path(self._tmp.name) / "scenario.rou.xml"
         routes.write_text(_routes_xml(self.scenario, self.ego_model))
+        self._log = Path(self._tmp.name) / "sumo.log"
         libsumo.start(self._sumo_command(network, routes))
         _running = True
         for person in self.scenario.pedestrians:
@@ -245,6 +282,8 @@ class SumoTraffic:
             "--no-step-log": "true",
             "--no-warnings": "true",
             "--xml-validation": "never",
+            "--error-log": str(self._log),  # warnings to the log only (--no-warnings: console)
+            **self.outputs.options(),
         }
         return ["sumo", *(item for pair in options.items() for item in pair)]
 
@@ -255,6 +294,9 @@ class SumoTraffic:
             libsumo.close()
             _running = False
         if self._tmp is not None:
+            if self._log.exists():
+                lines = self._log.read_text(errors="replace").splitlines()
+                self.warnings = tuple(line for line in lines if line.strip())
             self._tmp.cleanup()
             self._tmp = None
 
