@@ -13,7 +13,7 @@ from acc_sumo.safety import AUTHORITY_PROFILES
 from acc_sumo.scenario import ScenarioError, load_scenario
 from acc_sumo.simulation import SENSORS, SimulationSettings, run_scenario
 from acc_sumo.traffic.road import NetworkBuildError
-from acc_sumo.traffic.sumo import SUMO_OUTPUTS, SumoOutputs
+from acc_sumo.traffic.sumo import SUMO_OUTPUTS, GuiOptions, SumoOutputs
 
 MAX_WEIGHT = 1e6
 """Largest accepted MPC weight: beyond it the QP's Hessian is too ill-conditioned to solve (and
@@ -75,6 +75,7 @@ def _command_run(args: argparse.Namespace) -> int:
         authority=args.authority,
         aeb=True if args.aeb else None,
         sumo_outputs=SumoOutputs(out, args.sumo_output),
+        gui=_gui_options(args, scenario.duration_s),
     )
     progress = None
     bar = None
@@ -156,6 +157,33 @@ def _weights(text: str) -> tuple[float, float, float]:
             f"(e.g. 10,10,25), got {text!r}"
         )
     return values  # type: ignore[return-value]
+
+
+def _gui_options(args: argparse.Namespace, duration_s: float) -> GuiOptions | None:
+    """``--gui`` with ``--screenshot FILE`` at ``--screenshot-at`` times (default: the end)."""
+    if args.screenshot is not None and not args.gui:
+        raise UserInputError("--screenshot needs --gui (sumo-gui draws the picture)")
+    if not args.gui:
+        return None
+    if args.screenshot is None:
+        return GuiOptions()
+    times = args.screenshot_at or (duration_s,)
+    base = Path(args.screenshot)
+    if len(times) == 1:
+        return GuiOptions(screenshots=((times[0], base),))
+    shots = tuple((t, base.with_name(f"{base.stem}_t{t:g}{base.suffix}")) for t in times)
+    return GuiOptions(screenshots=shots)
+
+
+def _times(text: str) -> tuple[float, ...]:
+    """Parse ``--screenshot-at 5,10.5``: times in seconds, increasing."""
+    try:
+        values = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        values = ()
+    if not values or any(not 0.0 <= v < 1e6 for v in values) or list(values) != sorted(values):
+        raise argparse.ArgumentTypeError(f"expected increasing times in s, e.g. 5,10; got {text!r}")
+    return values
 
 
 def _sumo_output_list(text: str) -> tuple[str, ...]:
@@ -398,6 +426,7 @@ def _add_run_parser(commands: argparse._SubParsersAction) -> None:
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     _add_sumo_output_option(run)
+    _add_gui_options(run)
     _add_safety_options(run)
     run.set_defaults(handler=_command_run)
 
@@ -596,6 +625,26 @@ def _add_controllers_and_sensors(parser: argparse.ArgumentParser) -> None:
         default="fusion",
         help="perception: radar + camera fusion (highway rule unless a scenario's [sensors] "
         "says fusion_rule = 'paper'), or 'ideal' SUMO truth (default: %(default)s)",
+    )
+
+
+def _add_gui_options(parser: argparse.ArgumentParser) -> None:
+    """``--gui``, ``--screenshot``, ``--screenshot-at``: watch or record a run in sumo-gui."""
+    parser.add_argument(
+        "--gui",
+        action="store_true",
+        help="watch the run in sumo-gui (the ego highlighted and followed, paced to real time; "
+        "on a machine without a screen run it under Xvfb, see the README)",
+    )
+    parser.add_argument(
+        "--screenshot", metavar="FILE", help="with --gui: save PNG screenshots (no person needed)"
+    )
+    parser.add_argument(
+        "--screenshot-at",
+        type=_times,
+        default=None,
+        metavar="TIMES",
+        help="simulation times of the screenshots, e.g. 5,10 (default: the end of the run)",
     )
 
 

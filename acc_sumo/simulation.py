@@ -35,7 +35,7 @@ from acc_sumo.scenario import Scenario
 from acc_sumo.sensors import PERCEPTIONS, Perception, make_perception
 from acc_sumo.sensors.ideal import InPathParams, in_path_vehicle
 from acc_sumo.signals import HostState, Observation, Timing, TrafficTruth, VehicleTruth
-from acc_sumo.traffic.sumo import SumoOutputs, SumoTraffic
+from acc_sumo.traffic.sumo import GuiOptions, SumoOutputs, SumoTraffic
 from acc_sumo.vehicle.lower_controller import LowerController
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
 from acc_sumo.vehicle.plant import ActuatorCommand, ElectricVehiclePlant, PlantState
@@ -81,6 +81,8 @@ class SimulationSettings:
     """AEB layer on or off (``--aeb``); ``None``: the scenario's ``[safety] aeb``."""
     sumo_outputs: SumoOutputs = field(default_factory=SumoOutputs)
     """SUMO's own outputs to write (``--sumo-output``: FCD, trip info, collisions)."""
+    gui: GuiOptions | None = None
+    """Watch (or record) the run in sumo-gui (``--gui``); ``None``: headless."""
 
     def __post_init__(self) -> None:
         if self.sensors not in SENSORS:
@@ -257,7 +259,9 @@ def run_scenario(
     wall_start = time.perf_counter()
     ego_model = SUMO_PEERS.get(settings.controller)
     loop = ClosedLoop(scenario, settings) if ego_model is None else SumoPeerLoop(scenario, settings)
-    traffic = SumoTraffic(scenario, settings.network_cache_dir, ego_model, settings.sumo_outputs)
+    traffic = SumoTraffic(
+        scenario, settings.network_cache_dir, ego_model, settings.sumo_outputs, settings.gui
+    )
     with traffic:
         ended_by = loop.run(traffic, progress)
     trace = loop.recorder.table()

@@ -28,6 +28,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import libsumo
+import traci
 
 from acc_sumo.scenario import Scenario, VehicleSpec
 from acc_sumo.scenario import spec as scenario_spec
@@ -200,6 +201,43 @@ class SumoOutputs:
         return {SUMO_OUTPUTS[k]: str(self.folder / f"sumo_{k}.xml") for k in self.kinds}
 
 
+@dataclass(frozen=True)
+class GuiOptions:
+    """sumo-gui instead of headless SUMO (``acc-sumo run --gui``): the ego highlighted and
+    tracked, the simulation paced to real time (``delay`` = one control period), and optional
+    screenshots at given times, so a run can be watched or recorded without a person (on a
+    headless machine under Xvfb)."""
+
+    screenshots: tuple[tuple[float, Path], ...] = ()
+    """``(time s, PNG path)`` pairs, in time order."""
+    realtime: bool = True
+    """Pace the GUI to real time; False runs as fast as it draws."""
+    zoom: float = 800.0
+    """sumo-gui zoom of the view that follows the ego (percent)."""
+
+    def options(self, step_s: float) -> dict[str, str]:
+        delay_ms = round(step_s * 1000) if self.realtime else 0
+        return {
+            "--start": "true",
+            "--quit-on-end": "true",
+            "--delay": str(delay_ms),
+            "--window-size": "1280,600",
+        }
+
+
+def sumo_gui_binary() -> str:
+    """``sumo-gui`` of the eclipse-sumo wheel, else ``sumo-gui`` on PATH."""
+    try:
+        import sumo
+
+        candidate = Path(sumo.SUMO_HOME) / "bin" / "sumo-gui"
+        if candidate.exists():
+            return str(candidate)
+    except ImportError:
+        pass
+    return "sumo-gui"
+
+
 class SumoTraffic:
     """A running SUMO simulation of one scenario (libsumo allows one per process)."""
 
@@ -209,8 +247,13 @@ class SumoTraffic:
         network_cache_dir: Path | None = None,
         ego_model: str | None = None,
         outputs: SumoOutputs | None = None,
+        gui: GuiOptions | None = None,
     ) -> None:
         self.scenario = scenario
+        self.gui = gui
+        """sumo-gui through TraCI (same API as libsumo), or None: headless libsumo."""
+        self._api = traci if gui is not None else libsumo
+        self._screenshots = list(gui.screenshots) if gui is not None else []
         self.outputs = outputs or SumoOutputs()
         self.warnings: tuple[str, ...] = ()
         """SUMO's warnings and errors of the run (its error log), read when it closes."""
@@ -238,31 +281,35 @@ class SumoTraffic:
         routes = Path(self._tmp.name) / "scenario.rou.xml"
         routes.write_text(_routes_xml(self.scenario, self.ego_model))
         self._log = Path(self._tmp.name) / "sumo.log"
-        libsumo.start(self._sumo_command(network, routes))
+        self._api.start(self._sumo_command(network, routes))
         _running = True
         for person in self.scenario.pedestrians:
-            libsumo.person.add(
+            self._api.person.add(
                 person.id, EDGE_ID, self.scenario.ego_start_m + person.gap_m, depart=0.0
             )
-            libsumo.person.appendWaitingStage(person.id, self.scenario.duration_s + 10.0)
+            self._api.person.appendWaitingStage(person.id, self.scenario.duration_s + 10.0)
         for lane in range(self.scenario.road.lanes):
-            self._lane_centre_y[lane] = libsumo.lane.getShape(f"{EDGE_ID}_{lane}")[0][1]
+            self._lane_centre_y[lane] = self._api.lane.getShape(f"{EDGE_ID}_{lane}")[0][1]
         self._place_pedestrians(0.0)  # applied by the insertion step
-        libsumo.simulationStep()  # inserts everybody at their depart positions
-        self._t0_sumo_s = libsumo.simulation.getTime()
+        self._api.simulationStep()  # inserts everybody at their depart positions
+        self._t0_sumo_s = self._api.simulation.getTime()
         missing = {EGO_ID, *(v.id for v in self.scenario.vehicles)} - set(
-            libsumo.vehicle.getIDList()
+            self._api.vehicle.getIDList()
         )
         if missing:
             self.close()
             raise RuntimeError(f"SUMO did not insert {sorted(missing)}")
         if self.ego_model is None:
-            libsumo.vehicle.setSpeedMode(EGO_ID, 0)
-        libsumo.vehicle.setLaneChangeMode(EGO_ID, 0)
+            self._api.vehicle.setSpeedMode(EGO_ID, 0)
+        self._api.vehicle.setLaneChangeMode(EGO_ID, 0)
         for vehicle in self.scenario.vehicles:
-            libsumo.vehicle.setLaneChangeMode(vehicle.id, 0)
+            self._api.vehicle.setLaneChangeMode(vehicle.id, 0)
             self._pending_lane_changes[vehicle.id] = list(vehicle.lane_changes)
         self._step_index = 0
+        if self.gui is not None:
+            self._api.vehicle.highlight(EGO_ID, (255, 0, 0, 255))
+            self._api.gui.trackVehicle("View #0", EGO_ID)
+            self._api.gui.setZoom("View #0", self.gui.zoom)
         return self._truth(collisions=())
 
     def _sumo_command(self, network: Path, routes: Path) -> list[str]:
@@ -285,13 +332,16 @@ class SumoTraffic:
             "--error-log": str(self._log),  # warnings to the log only (--no-warnings: console)
             **self.outputs.options(),
         }
+        if self.gui is not None:
+            options.update(self.gui.options(self.scenario.step_s))
+            return [sumo_gui_binary(), *(item for pair in options.items() for item in pair)]
         return ["sumo", *(item for pair in options.items() for item in pair)]
 
     def close(self) -> None:
         """Stop SUMO and remove temporary files (safe to call twice)."""
         global _running
         if _running:
-            libsumo.close()
+            self._api.close()
             _running = False
         if self._tmp is not None:
             if self._log.exists():
@@ -313,34 +363,43 @@ class SumoTraffic:
         step_s = self.scenario.step_s
         t_now = self._step_index * step_s
         t_next = t_now + step_s
-        present = set(libsumo.vehicle.getIDList())
+        present = set(self._api.vehicle.getIDList())
         self._occupied_starts: list[str] = []
         for vehicle in self.scenario.vehicles:
             if vehicle.id not in present:
                 continue
-            libsumo.vehicle.setSpeed(vehicle.id, vehicle.speed_at(t_next))
+            self._api.vehicle.setSpeed(vehicle.id, vehicle.speed_at(t_next))
             self._start_due_lane_changes(vehicle, t_now, t_next)
         if x_ego_m is not None and v_ego_mps is not None:
             lane = self.scenario.ego.lane
             y_lane = self._lane_centre_y[lane]
-            libsumo.vehicle.moveToXY(EGO_ID, EDGE_ID, lane, x_ego_m, y_lane, 90.0, keepRoute=1)
-            libsumo.vehicle.setSpeed(EGO_ID, v_ego_mps)
+            self._api.vehicle.moveToXY(EGO_ID, EDGE_ID, lane, x_ego_m, y_lane, 90.0, keepRoute=1)
+            self._api.vehicle.setSpeed(EGO_ID, v_ego_mps)
         self._place_pedestrians(t_next)
-        libsumo.simulationStep()
+        self._take_due_screenshots(t_next)
+        self._api.simulationStep()
         self._step_index += 1
         collisions = tuple(
             c.victim if c.collider == EGO_ID else c.collider
-            for c in libsumo.simulation.getCollisions()
+            for c in self._api.simulation.getCollisions()
             if EGO_ID in (c.collider, c.victim)
         )
         return self._truth(collisions, tuple(self._occupied_starts))
+
+    def _take_due_screenshots(self, t_s: float) -> None:
+        """Ask sumo-gui for the screenshots due by ``t_s`` (written when it next draws)."""
+        while self._screenshots and self._screenshots[0][0] <= t_s + 1e-9:
+            _due, path = self._screenshots.pop(0)
+            self._api.gui.setZoom("View #0", self.gui.zoom)
+            self._api.gui.trackVehicle("View #0", EGO_ID)
+            self._api.gui.screenshot("View #0", str(path), width=1280, height=480)
 
     def _place_pedestrians(self, t_s: float) -> None:
         """Move each person to their scripted lateral position (free placement)."""
         y_lane = self._lane_centre_y[self.scenario.ego.lane]
         for person in self.scenario.pedestrians:
             x = self.scenario.ego_start_m + person.gap_m
-            libsumo.person.moveToXY(
+            self._api.person.moveToXY(
                 person.id, EDGE_ID, x, y_lane + person.lateral_at(t_s), angle=0.0, keepRoute=2
             )
 
@@ -354,10 +413,10 @@ class SumoTraffic:
                 continue
             if self._target_lane_occupied(vehicle, change.to_lane, change.duration_s):
                 self._occupied_starts.append(vehicle.id)
-            y_now = libsumo.vehicle.getPosition(vehicle.id)[1]
+            y_now = self._api.vehicle.getPosition(vehicle.id)[1]
             lateral_distance = self._lane_centre_y[change.to_lane] - y_now
-            libsumo.vehicle.setMaxSpeedLat(vehicle.id, abs(lateral_distance) / change.duration_s)
-            libsumo.vehicle.changeSublane(vehicle.id, lateral_distance)
+            self._api.vehicle.setMaxSpeedLat(vehicle.id, abs(lateral_distance) / change.duration_s)
+            self._api.vehicle.changeSublane(vehicle.id, lateral_distance)
 
     def _target_lane_occupied(self, mover: VehicleSpec, lane: int, duration_s: float) -> bool:
         """Would ``mover``'s body overlap another body in ``lane`` (the ego included) at any time
@@ -368,17 +427,17 @@ class SumoTraffic:
         """
 
         def body(vehicle_id: str, length_m: float) -> tuple[float, float, float]:
-            x_front = libsumo.vehicle.getPosition(vehicle_id)[0]
-            return x_front - length_m, x_front, libsumo.vehicle.getSpeed(vehicle_id)
+            x_front = self._api.vehicle.getPosition(vehicle_id)[0]
+            return x_front - length_m, x_front, self._api.vehicle.getSpeed(vehicle_id)
 
-        present = set(libsumo.vehicle.getIDList())
+        present = set(self._api.vehicle.getIDList())
         rear, front, speed = body(mover.id, mover.length_m)
         others = [
             body(spec.id, spec.length_m)
             for spec in self.scenario.vehicles
             if spec.id != mover.id
             and spec.id in present
-            and libsumo.vehicle.getLaneIndex(spec.id) == lane
+            and self._api.vehicle.getLaneIndex(spec.id) == lane
         ]
         if self.scenario.ego.lane == lane:
             others.append(body(EGO_ID, self.scenario.ego.length_m))
@@ -399,35 +458,35 @@ class SumoTraffic:
             return spec.length_m, spec.width_m
         body = self._flow_bodies.get(vehicle_id)
         if body is None:
-            body = libsumo.vehicle.getLength(vehicle_id), libsumo.vehicle.getWidth(vehicle_id)
+            body = self._api.vehicle.getLength(vehicle_id), self._api.vehicle.getWidth(vehicle_id)
             self._flow_bodies[vehicle_id] = body
         return body
 
     def _truth(
         self, collisions: tuple[str, ...], occupied_starts: tuple[str, ...] = ()
     ) -> TrafficTruth:
-        x_ego, y_ego = libsumo.vehicle.getPosition(EGO_ID)
+        x_ego, y_ego = self._api.vehicle.getPosition(EGO_ID)
         vehicles = []
-        for vehicle_id in libsumo.vehicle.getIDList():
+        for vehicle_id in self._api.vehicle.getIDList():
             if vehicle_id == EGO_ID:
                 continue
             length_m, width_m = self._body(vehicle_id)
-            x, y = libsumo.vehicle.getPosition(vehicle_id)
+            x, y = self._api.vehicle.getPosition(vehicle_id)
             vehicles.append(
                 VehicleTruth(
                     id=vehicle_id,
-                    lane=libsumo.vehicle.getLaneIndex(vehicle_id),
+                    lane=self._api.vehicle.getLaneIndex(vehicle_id),
                     gap_m=(x - length_m) - x_ego,
                     lateral_m=y - y_ego,
-                    v_mps=libsumo.vehicle.getSpeed(vehicle_id),
-                    a_mps2=libsumo.vehicle.getAcceleration(vehicle_id),
+                    v_mps=self._api.vehicle.getSpeed(vehicle_id),
+                    a_mps2=self._api.vehicle.getAcceleration(vehicle_id),
                     length_m=length_m,
                     width_m=width_m,
                 )
             )
         pedestrians = []
         for person in self.scenario.pedestrians:
-            x, y = libsumo.person.getPosition(person.id)
+            x, y = self._api.person.getPosition(person.id)
             pedestrians.append(
                 VehicleTruth(
                     id=person.id,
@@ -441,12 +500,12 @@ class SumoTraffic:
                 )
             )
         return TrafficTruth(
-            t_s=round(libsumo.simulation.getTime() - self._t0_sumo_s, 9),
+            t_s=round(self._api.simulation.getTime() - self._t0_sumo_s, 9),
             x_ego_m=x_ego,
             vehicles=tuple(vehicles),
             pedestrians=tuple(pedestrians),
             collisions=collisions,
-            v_ego_mps=libsumo.vehicle.getSpeed(EGO_ID),
-            a_ego_mps2=libsumo.vehicle.getAcceleration(EGO_ID),
+            v_ego_mps=self._api.vehicle.getSpeed(EGO_ID),
+            a_ego_mps2=self._api.vehicle.getAcceleration(EGO_ID),
             lane_changes_into_occupied=occupied_starts,
         )
