@@ -89,6 +89,13 @@ PEDESTRIAN_DEPTH_M = 0.3
 _running = False
 
 
+PEER_DEFAULTS: dict[str, float] = {"lcOvertakeRight": 1.0}
+"""Where a SUMO peer departs from SUMO's defaults: it may pass a slower car on the right, as the
+paper's ego (and ours) does in Fig. 7. With SUMO's default (0, the European rule) a peer in the
+right lane hangs behind a slower car in the left lane and never meets the cut-in. ``[ego]
+sumo_model`` overrides it."""
+
+
 def _ego_type_xml(scenario: Scenario, ego_model: str | None) -> str:
     """The ego's vehicle type: without a will of its own (our plant moves it), or driven by
     SUMO's ``ego_model`` toward the set speed with the scenario's ``[ego] sumo_model``
@@ -101,7 +108,7 @@ def _ego_type_xml(scenario: Scenario, ego_model: str | None) -> str:
             f'emergencyDecel="{EGO_DECEL_MPS2!r}" sigma="0" '
             f'maxSpeed="{_MAX_SPEED}" latAlignment="center" color="1,0,0"/>'
         )
-    attributes = {"sigma": 0.0, **ego.sumo_model}
+    attributes = {"sigma": 0.0, **PEER_DEFAULTS, **ego.sumo_model}
     extra = " ".join(f'{name}="{value!r}"' for name, value in attributes.items())
     return head + (
         f'carFollowModel="{ego_model}" maxSpeed="{ego.set_speed_mps!r}" {extra} '
