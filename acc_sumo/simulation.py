@@ -317,12 +317,9 @@ class SumoPeerLoop:
         }
 
 
-class PeerRecorder:
-    """The trace of a SUMO peer run: SUMO's ego and the true in-path target."""
-
-    def __init__(self, timing: Timing, in_path: InPathParams) -> None:
-        self.timing, self.in_path = timing, in_path
-        self.reset(0.0)
+class _Rows:
+    """Rows of a tidy trace, one per control step, and the ego acceleration of the last one
+    (for the jerk column)."""
 
     def reset(self, a_start_mps2: float) -> None:
         self.rows: list[dict] = []
@@ -331,9 +328,43 @@ class PeerRecorder:
     def table(self) -> pd.DataFrame:
         return pd.DataFrame(self.rows)
 
+
+_TARGET_NUMBERS = ("gap_m", "v_lead_mps", "a_lead_mps2", "lateral_lead_m")
+
+
+def _target_columns(target: VehicleTruth | None) -> dict:
+    """The true in-path target's columns (NaN or empty when there is none)."""
+    if target is None:
+        return {"target_id": "", **dict.fromkeys(_TARGET_NUMBERS, math.nan)}
+    return {
+        "target_id": target.id,
+        "gap_m": target.gap_m,
+        "v_lead_mps": target.v_mps,
+        "a_lead_mps2": target.a_mps2,
+        "lateral_lead_m": target.lateral_m,
+    }
+
+
+def _event_columns(truth: TrafficTruth, target: VehicleTruth | None) -> dict:
+    """Collision (SUMO's report, or the true gap at 0), with whom, and scripted lane changes
+    into occupied space."""
+    touching = target is not None and target.gap_m <= 0.0
+    return {
+        "collision": bool(truth.collisions) or touching,
+        "collision_with": ",".join(truth.collisions) or (target.id if touching else ""),
+        "lane_change_into_occupied": ",".join(truth.lane_changes_into_occupied),
+    }
+
+
+class PeerRecorder(_Rows):
+    """The trace of a SUMO peer run: SUMO's ego and the true in-path target."""
+
+    def __init__(self, timing: Timing, in_path: InPathParams) -> None:
+        self.timing, self.in_path = timing, in_path
+        self.reset(0.0)
+
     def record(self, truth: TrafficTruth) -> dict:
         target = in_path_vehicle(truth, self.in_path)
-        gap = target.gap_m if target is not None else math.nan
         row = {
             "t_s": truth.t_s,
             "x_ego_m": truth.x_ego_m,
@@ -344,18 +375,11 @@ class PeerRecorder:
             "a_demand_mps2": math.nan,
             "a_des_mps2": math.nan,
             "mode": "follow" if target is not None else "cruise",
-            "target_id": target.id if target is not None else "",
-            "gap_m": gap,
-            "v_lead_mps": target.v_mps if target is not None else math.nan,
-            "a_lead_mps2": target.a_mps2 if target is not None else math.nan,
-            "lateral_lead_m": target.lateral_m if target is not None else math.nan,
+            **_target_columns(target),
             "d_safe_m": math.nan,
             "dd_m": math.nan,
             "dv_mps": math.nan,
-            "collision": bool(truth.collisions) or (target is not None and gap <= 0.0),
-            "collision_with": ",".join(truth.collisions)
-            or (target.id if target is not None and gap <= 0.0 else ""),
-            "lane_change_into_occupied": ",".join(truth.lane_changes_into_occupied),
+            **_event_columns(truth, target),
         }
         self.rows.append(row)
         self._a_previous = truth.a_ego_mps2
@@ -374,19 +398,12 @@ class _Deadline:
             raise RunTimeout(f"run exceeded its {self.timeout_s:g} s limit at t = {t_s:g} s")
 
 
-class TraceRecorder:
+class TraceRecorder(_Rows):
     """The tidy trace: one row per control step, columns named by signal and unit."""
 
     def __init__(self, timing: Timing) -> None:
         self.timing = timing
         self.reset(0.0)
-
-    def reset(self, a_start_mps2: float) -> None:
-        self.rows: list[dict] = []
-        self._a_previous = a_start_mps2
-
-    def table(self) -> pd.DataFrame:
-        return pd.DataFrame(self.rows)
 
     def record(
         self,
@@ -401,7 +418,6 @@ class TraceRecorder:
         road user), the upper controller's demand and the command passed on, actuators."""
         upper, safety, perception = blocks
         a_demand, a_des = demand_and_command
-        gap = target.gap_m if target is not None else math.nan
         row = {
             "t_s": truth.t_s,
             "x_ego_m": ego.x_m,
@@ -411,21 +427,14 @@ class TraceRecorder:
             "jerk_mps3": (ego.a_mps2 - self._a_previous) / self.timing.step_s,
             "a_demand_mps2": a_demand,
             "a_des_mps2": a_des,
-            "target_id": target.id if target is not None else "",
-            "gap_m": gap,
-            "v_lead_mps": target.v_mps if target is not None else math.nan,
-            "a_lead_mps2": target.a_mps2 if target is not None else math.nan,
-            "lateral_lead_m": target.lateral_m if target is not None else math.nan,
+            **_target_columns(target),
             **upper.log(),
             **safety.log(),
             "torque_nm": command.torque_nm,
             "torque_actual_nm": ego.torque_nm,
             "brake_pressure": command.brake_pressure_kpa,
             "actuator": command.actuator,
-            "collision": bool(truth.collisions) or (target is not None and gap <= 0.0),
-            "collision_with": ",".join(truth.collisions)
-            or (target.id if target is not None and gap <= 0.0 else ""),
-            "lane_change_into_occupied": ",".join(truth.lane_changes_into_occupied),
+            **_event_columns(truth, target),
             **_sensing_columns(truth, target.id if target is not None else "", perception),
         }
         self.rows.append(row)
