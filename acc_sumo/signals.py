@@ -137,3 +137,6 @@ class TrafficTruth:
     lane_changes_into_occupied: tuple[str, ...] = ()
     """Ids of vehicles that started a scripted lane change during the last step into space
     another body (the ego included) takes up during the manoeuvre, at the speeds of its start."""
+    route_left_m: float = math.inf
+    """Distance from the ego's front bumper to the end of its route in a bring-your-own SUMO
+    set-up (``[sumo]``); ``inf`` on the generated highway, whose end is the road's."""

@@ -10,10 +10,12 @@ from acc_sumo.simulation import RunResult, SimulationSettings, run_scenario
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 SHIPPED = sorted(
-    p for p in SCENARIOS.glob("*/*.toml") if p.parent.name not in ("sweeps", "maneuvers")
+    p for p in SCENARIOS.glob("*/*.toml") if p.parent.name not in ("sweeps", "maneuvers", "byo")
 )
-"""Every shipped scenario file but the sweeps (``scenarios/sweeps/``) and the maneuver suite
-(``scenarios/maneuvers/``, judged by ``acc-sumo check`` against its own criteria)."""
+"""Every shipped scenario file but the sweeps (``scenarios/sweeps/``), the maneuver suite
+(``scenarios/maneuvers/``, judged by ``acc-sumo check`` against its own criteria) and the
+bring-your-own SUMO example (``scenarios/byo/``: it ends with its route, not its duration, and
+``tests/traffic/test_byo.py`` runs it with every controller)."""
 
 _runs: dict[tuple[str, str, str], RunResult] = {}
 

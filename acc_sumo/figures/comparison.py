@@ -105,7 +105,16 @@ def _draw_key(key, styles: dict[str, dict], lead_once: bool) -> None:
             frameon=False,
         )
         key.add_artist(first)
-    key.legend(handles=lines, title="line", loc="lower left", fontsize=10, frameon=False)
+    # beside the controllers, not below them: five or more controllers would overlap it
+    key.legend(
+        handles=lines,
+        title="line",
+        loc="upper left",
+        bbox_to_anchor=(0.42, 1.0),
+        fontsize=10,
+        title_fontsize=11,
+        frameon=False,
+    )
 
 
 def plot_comparison(traces: Mapping[str, pd.DataFrame], path: str | Path, title: str = "") -> Path:

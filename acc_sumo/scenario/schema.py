@@ -34,8 +34,9 @@ def scenario_schema() -> dict[str, Any]:
     return _schema(
         Scenario,
         "acc-sumo scenario",
-        "One ACC test scenario: road, ego vehicle, scripted traffic and sensors. Lengths in m, "
-        "speeds in m/s, times in s.",
+        "One ACC test scenario: road, ego vehicle, scripted traffic and sensors, or the user's "
+        "own SUMO set-up ([sumo]) with the ego on a route. Lengths in m, speeds in m/s, times "
+        "in s.",
     )
 
 

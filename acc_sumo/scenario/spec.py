@@ -28,7 +28,10 @@ Format (all lengths in metres, speeds in m/s, times in seconds)::
     speed_profile = [[0.0, 15.0], [20.0, 15.0]]
     lane_changes = [{ at_s = 7.0, to_lane = 0, duration_s = 1.5 }]
     [[pedestrians]]                  # zero or more
-    [sensors]                        # optional, [sensors.radar], [sensors.camera]
+    [sensors]                        # optional, [sensors.radar], [sensors.camera], [sensors.imu]
+    [sumo]                           # optional: the user's own SUMO set-up instead of [road]
+    config = "x.sumocfg"             # or net = "x.net.xml" + routes = ["x.rou.xml"]
+    # with [sumo], [ego] takes route = [edge ids], depart_s, depart_lane, depart_pos_m
 
 Validation is complete at load: whatever would fail once SUMO runs, or hang, is refused here
 (the ``MAX_*`` limits below say where the line is and why). Each key is checked against its own
@@ -42,6 +45,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import difflib
 import inspect
 import itertools
 import math
@@ -70,6 +74,7 @@ from pydantic.json_schema import SkipJsonSchema
 from acc_sumo.controller.presets import PRESET_NAMES
 from acc_sumo.faults.schedule import FAULT_KINDS, MAGNITUDE_KINDS
 from acc_sumo.safety.authority import AUTHORITY_PROFILES
+from acc_sumo.scenario.sumo_setup import NetworkFacts, SetupProblem, network_facts, resolve_files
 from acc_sumo.sensors.settings import (
     WEATHER_FACTORS,
     CameraSettings,
@@ -86,6 +91,7 @@ __all__ = [
     "RoadSpec",
     "Scenario",
     "ScenarioError",
+    "SumoSpec",
     "VehicleSpec",
 ]
 
@@ -315,6 +321,15 @@ class EgoSpec:
     """Body length (m); the paper's 250 kg platform is small."""
     width_m: Length = 1.4
     """Body width (m)."""
+    route: tuple[SumoId, ...] = ()
+    """Edges the ego drives in a bring-your-own SUMO set-up (``[sumo]`` only), in order."""
+    depart_s: NonNegative = 0.0
+    """SUMO time at which the ego joins a ``[sumo]`` set-up (s); SUMO runs from its begin
+    until then, and scenario time t = 0 is the instant the ego is in place."""
+    depart_lane: Lane = 0
+    """Lane of the first route edge the ego starts in (``[sumo]`` only; 0 = rightmost)."""
+    depart_pos_m: NonNegative = 0.0
+    """Front-bumper position on the first route edge at the start (``[sumo]`` only, m)."""
     sumo_model: Annotated[
         dict[Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")], Number],
         Say(noun="SUMO vType attribute"),
@@ -641,6 +656,48 @@ class FlowSpec:
     """Body width of its vehicles (m)."""
 
 
+RESERVED_SUMO_OPTIONS = {
+    "--step-length": "write step_s (the control period is SUMO's step)",
+    "--seed": "write seed",
+    "-c": "write [sumo] config",
+    "--configuration-file": "write [sumo] config",
+    "-n": "write [sumo] net",
+    "--net-file": "write [sumo] net",
+    "-r": "write [sumo] routes",
+    "--route-files": "write [sumo] routes",
+    "--error-log": "SUMO's warnings are written to sumo.log in the run's folder",
+}
+"""SUMO options ``[sumo] options`` may not give: acc-sumo sets them from other keys."""
+
+
+@file_model
+class SumoSpec:
+    """Bring your own SUMO set-up (``[sumo]``): a ``.sumocfg``, or a network and route files,
+    paths relative to the scenario file. The traffic is the set-up's own; the ego joins it on
+    ``[ego] route``. Excludes ``[road]``, ``[[vehicles]]``, ``[[flows]]`` and
+    ``[[pedestrians]]`` (those script the generated highway)."""
+
+    config: Text | None = absent()
+    """A SUMO configuration (``.sumocfg``): its ``net-file`` and ``route-files`` are used."""
+    net: Text | None = absent()
+    """A network (``.net.xml``) when no ``config`` is given."""
+    routes: tuple[Text, ...] = ()
+    """Route files (vehicles, flows, persons), after the config's if there is one."""
+    options: tuple[Annotated[str, Strict()], ...] = ()
+    """Extra SUMO command-line options, e.g. ``["--time-to-teleport", "300"]``; an option
+    given here replaces ours of the same name."""
+
+    @model_validator(mode="after")
+    def _one_network(self) -> SumoSpec:
+        if (self.config is None) == (self.net is None):
+            raise Problem(((), "give either config (a .sumocfg) or net (a .net.xml), not both"))
+        for i, option in enumerate(self.options):
+            use = RESERVED_SUMO_OPTIONS.get(option.split("=", 1)[0])
+            if use is not None:
+                raise Problem((("options", i), f"{option} is set by acc-sumo: {use}"))
+        return self
+
+
 @file_model
 class FaultSpec:
     """One injected fault (``[[faults]]``): what the ACC receives goes wrong, SUMO does not."""
@@ -745,6 +802,9 @@ class Scenario:
     """Authority profile and AEB (``[safety]``)."""
     criteria: Criteria | None = absent()
     """Pass criteria of a maneuver (``[criteria]``, for ``acc-sumo check``); None if absent."""
+    sumo: SumoSpec | None = absent()
+    """Bring your own SUMO set-up (``[sumo]``) instead of the generated highway; None if
+    absent."""
     source: SkipJsonSchema[Path | None] = None
     """File the scenario was loaded from, None if built in code (not a key of the file)."""
 
@@ -755,6 +815,7 @@ class Scenario:
         scenario = handler(data)
         step_given = _given(data, "step_s", position=3)
         stages: list[Callable[[], list[tuple[Loc, str]]]] = [
+            lambda: _sumo_problems(scenario, _given(data, "road", position=6)),
             lambda: _setting_problems(scenario, step_given),
             lambda: _start_problems(scenario),
             lambda: _lone_lead_problems(scenario),
@@ -773,6 +834,8 @@ class Scenario:
         Far enough in that the ego's rear, and every vehicle behind it, start at least
         START_MARGIN_M after the road start.
         """
+        if self.sumo is not None:
+            return self.ego.depart_pos_m
         behind_m = min((v.gap_m for v in self.vehicles if v.gap_m < 0.0), default=0.0)
         return max(self.ego.length_m + START_MARGIN_M, START_MARGIN_M - behind_m)
 
@@ -799,6 +862,60 @@ def _given(data: Any, name: str, position: int) -> bool:
 
 # --------------------------------------------------------------------------------------------
 # Checks that need several keys
+
+
+_BYO_ONLY = ("route", "depart_s", "depart_lane", "depart_pos_m")
+"""``[ego]`` keys of a bring-your-own set-up."""
+_GENERATED_ONLY = ("vehicles", "flows", "pedestrians")
+"""Tables that script the generated highway, refused with ``[sumo]``."""
+
+
+def _sumo_problems(sc: Scenario, road_given: bool) -> list[tuple[Loc, str]]:
+    """``[sumo]`` excludes the generated highway's tables; its files exist; the ego's route
+    is a path of the network and its start lies on the first edge."""
+    defaults = EgoSpec(speed_mps=0.0, set_speed_mps=1.0)
+    if sc.sumo is None:
+        return [
+            (("ego", key), "is used only with a [sumo] set-up")
+            for key in _BYO_ONLY
+            if getattr(sc.ego, key) != getattr(defaults, key)
+        ]
+    items: list[tuple[Loc, str]] = [
+        ((table,), "cannot be used with [sumo]: the traffic comes from the SUMO set-up")
+        for table in _GENERATED_ONLY
+        if getattr(sc, table)
+    ]
+    if road_given:
+        items.append((("road",), "cannot be used with [sumo]: the network is the set-up's"))
+    if sc.ego.lane != defaults.lane:
+        items.append((("ego", "lane"), "with [sumo], write depart_lane (on the first edge)"))
+    base = sc.source.parent if sc.source is not None else Path.cwd()
+    try:
+        files = resolve_files(base, sc.sumo.config, sc.sumo.net, sc.sumo.routes)
+        facts = network_facts(files.net)
+    except SetupProblem as problem:
+        return [*items, (("sumo", *problem.key), str(problem))]
+    return items + _route_problems(sc.ego, facts, files.net.name)
+
+
+def _route_problems(ego: EgoSpec, facts: NetworkFacts, net_name: str) -> list[tuple[Loc, str]]:
+    if not ego.route:
+        return [(("ego", "route"), "a [sumo] set-up needs the ego's route: its edge ids")]
+    for i, edge in enumerate(ego.route):
+        if edge not in facts.lanes:
+            close = difflib.get_close_matches(edge, list(facts.lanes), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            return [(("ego", "route", i), f"edge '{edge}' is not in {net_name}{hint}")]
+        if i and edge not in facts.successors.get(ego.route[i - 1], frozenset()):
+            message = f"no connection from edge '{ego.route[i - 1]}' to '{edge}' in {net_name}"
+            return [(("ego", "route", i), message)]
+    first = ego.route[0]
+    if ego.depart_lane >= facts.lanes[first]:
+        return [(("ego", "depart_lane"), f"edge '{first}' has {facts.lanes[first]} lane(s)")]
+    if ego.depart_pos_m > facts.length_m[first]:
+        length = _fmt(facts.length_m[first])
+        return [(("ego", "depart_pos_m"), f"edge '{first}' is {length} m long")]
+    return []
 
 
 def _setting_problems(sc: Scenario, step_given: bool) -> list[tuple[Loc, str]]:

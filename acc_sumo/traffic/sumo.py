@@ -17,11 +17,16 @@ following see the plant's ego. Traffic vehicles follow their speed profiles with
 ``setSpeed`` (SUMO's safe-speed check stays on, so a follower will not drive through the ego)
 and perform their lane changes in SUMO's sublane model: a lane change is a sublane move of
 exactly the distance between the lane centres at ``lane_width / duration_s`` lateral speed.
+
+A bring-your-own set-up (``[sumo]``, :mod:`acc_sumo.traffic.byo`) runs the user's network and
+traffic instead; the ego joins on its route at ``depart_s`` and SUMO moves it along the route at
+the plant's speed; its truth is in the ego's road frame (gaps along the lanes).
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,7 +37,8 @@ import traci
 
 from acc_sumo.scenario import Scenario, VehicleSpec
 from acc_sumo.scenario import spec as scenario_spec
-from acc_sumo.signals import TrafficTruth, VehicleTruth
+from acc_sumo.signals import Target, TrafficTruth, VehicleTruth
+from acc_sumo.traffic import byo
 from acc_sumo.traffic.road import EDGE_ID, LANE_SPEED_LIMIT_MPS, build_network
 
 EGO_ID = scenario_spec.EGO_ID
@@ -87,6 +93,12 @@ PEDESTRIAN_DEPTH_M = 0.3
 """Front-to-back depth of a person's body, their ``length_m``."""
 
 _running = False
+
+
+def simulation_running() -> bool:
+    """Whether this process runs a SUMO simulation now (libsumo allows one per process; a
+    process that runs one must not be forked)."""
+    return _running
 
 
 PEER_DEFAULTS: dict[str, float] = {"lcOvertakeRight": 1.0}
@@ -276,6 +288,10 @@ class SumoTraffic:
         self._flow_bodies: dict[str, tuple[float, float]] = {}
         self._tmp: tempfile.TemporaryDirectory[str] | None = None
         self._log = Path("sumo.log")
+        self._frame: byo.RoadFrame | None = None
+        """The road frame of a bring-your-own set-up (``[sumo]``), None on the highway."""
+        self._odometer0_m = 0.0
+        self._shown_target: str | None = None
 
     # --- life cycle -------------------------------------------------------------------------
     def start(self) -> TrafficTruth:
@@ -283,6 +299,8 @@ class SumoTraffic:
         global _running
         if _running:
             raise RuntimeError("libsumo runs one simulation per process; close the other first")
+        if self.scenario.sumo is not None:
+            return self._start_byo()
         network = build_network(self.scenario.road, self.network_cache_dir)
         self._tmp = tempfile.TemporaryDirectory(prefix="acc-sumo-")
         routes = Path(self._tmp.name) / "scenario.rou.xml"
@@ -306,17 +324,58 @@ class SumoTraffic:
         if missing:
             self.close()
             raise RuntimeError(f"SUMO did not insert {sorted(missing)}")
-        if self.ego_model is None:
-            self._api.vehicle.setSpeedMode(EGO_ID, 0)
-        self._api.vehicle.setLaneChangeMode(EGO_ID, 0)
+        self._take_the_ego()
         for vehicle in self.scenario.vehicles:
             self._api.vehicle.setLaneChangeMode(vehicle.id, 0)
             self._pending_lane_changes[vehicle.id] = list(vehicle.lane_changes)
         self._step_index = 0
+        self._watch_the_ego()
+        return self._truth(collisions=())
+
+    def _take_the_ego(self) -> None:
+        """The ego without a will of its own (our plant moves it; a SUMO peer keeps its car
+        following) and without lane changes."""
+        if self.ego_model is None:
+            self._api.vehicle.setSpeedMode(EGO_ID, 0)
+        self._api.vehicle.setLaneChangeMode(EGO_ID, 0)
+
+    def _watch_the_ego(self) -> None:
+        """In sumo-gui: the ego highlighted in red, the view following it."""
         if self.gui is not None:
             self._api.vehicle.highlight(EGO_ID, (255, 0, 0, 255))
             self._api.gui.trackVehicle("View #0", EGO_ID)
             self._api.gui.setZoom("View #0", self.gui.zoom)
+
+    def _start_byo(self) -> TrafficTruth:
+        """Start the user's set-up, run it until the ego is in place (``depart_s``, or later if
+        SUMO has to wait for a free spot); truth at t = 0."""
+        global _running
+        scenario = self.scenario
+        self._tmp = tempfile.TemporaryDirectory(prefix="acc-sumo-")
+        ego_routes = Path(self._tmp.name) / "ego.rou.xml"
+        ego_type = _ego_type_xml(scenario, self.ego_model)
+        ego_routes.write_text(byo.ego_routes_xml(scenario, ego_type))
+        self._log = Path(self._tmp.name) / "sumo.log"
+        files = byo.command_files(byo.setup_files(scenario), ego_routes)
+        ours = {key: value for key, value in self._run_options().items() if key not in files}
+        binary = sumo_gui_binary() if self.gui is not None else "sumo"
+        flat = [item for pair in files.items() for item in pair]
+        self._api.start([binary, *flat, *byo.merge_options(ours, scenario.sumo.options)])
+        _running = True
+        if scenario.ego.depart_s > 0.0:
+            self._api.simulationStep(scenario.ego.depart_s)
+        latest_s = scenario.ego.depart_s + byo.MAX_JOIN_WAIT_S
+        while EGO_ID not in self._api.vehicle.getIDList():
+            if self._api.simulation.getTime() > latest_s:
+                self.close()
+                raise RuntimeError(f"SUMO could not insert the ego by t = {latest_s:g} s")
+            self._api.simulationStep()
+        self._t0_sumo_s = self._api.simulation.getTime()
+        self._odometer0_m = self._api.vehicle.getDistance(EGO_ID)
+        self._take_the_ego()
+        self._frame = byo.RoadFrame(self._api)
+        self._step_index = 0
+        self._watch_the_ego()
         return self._truth(collisions=())
 
     def _sumo_command(self, network: Path, routes: Path) -> list[str]:
@@ -325,8 +384,18 @@ class SumoTraffic:
         options = {
             "--net-file": str(network),
             "--route-files": str(routes),
-            "--step-length": repr(self.scenario.step_s),
             "--lateral-resolution": repr(LATERAL_RESOLUTION_M),
+            **self._run_options(),
+        }
+        binary = sumo_gui_binary() if self.gui is not None else "sumo"
+        return [binary, *(item for pair in options.items() for item in pair)]
+
+    def _run_options(self) -> dict[str, str]:
+        """The options of every run (the generated highway's and a bring-your-own set-up's):
+        the control period as SUMO's step, ballistic update, no teleporting, collisions only
+        on physical contact, seeded, warnings to the log, SUMO's outputs, the GUI's."""
+        options = {
+            "--step-length": repr(self.scenario.step_s),
             "--step-method.ballistic": "true",
             "--time-to-teleport": "-1",
             "--collision.action": "warn",
@@ -341,8 +410,7 @@ class SumoTraffic:
         }
         if self.gui is not None:
             options.update(self.gui.options(self.scenario.step_s))
-            return [sumo_gui_binary(), *(item for pair in options.items() for item in pair)]
-        return ["sumo", *(item for pair in options.items() for item in pair)]
+        return options
 
     def close(self) -> None:
         """Stop SUMO and remove temporary files (safe to call twice)."""
@@ -370,6 +438,8 @@ class SumoTraffic:
         step_s = self.scenario.step_s
         t_now = self._step_index * step_s
         t_next = t_now + step_s
+        if self._frame is not None:
+            return self._step_byo(v_ego_mps, t_next)
         present = set(self._api.vehicle.getIDList())
         self._occupied_starts: list[str] = []
         for vehicle in self.scenario.vehicles:
@@ -386,12 +456,44 @@ class SumoTraffic:
         self._take_due_screenshots(t_next)
         self._api.simulationStep()
         self._step_index += 1
-        collisions = tuple(
+        return self._truth(self._ego_collisions(), tuple(self._occupied_starts))
+
+    def _step_byo(self, v_ego_mps: float | None, t_next: float) -> TrafficTruth:
+        """One step of a bring-your-own set-up: SUMO moves the ego along its route at the
+        plant's speed (``setSpeed`` with speed mode 0; with the ballistic update SUMO advances
+        it by the mean of the old and new speed, the plant's distance to O(jerk step^3)), or,
+        for a SUMO peer, by its own model."""
+        if v_ego_mps is not None:
+            self._api.vehicle.setSpeed(EGO_ID, v_ego_mps)
+        self._take_due_screenshots(t_next)
+        self._api.simulationStep()
+        self._step_index += 1
+        return self._truth(self._ego_collisions())
+
+    def _ego_collisions(self) -> tuple[str, ...]:
+        """Ids of the road users SUMO reports in a collision with the ego in the last step."""
+        return tuple(
             c.victim if c.collider == EGO_ID else c.collider
             for c in self._api.simulation.getCollisions()
             if EGO_ID in (c.collider, c.victim)
         )
-        return self._truth(collisions, tuple(self._occupied_starts))
+
+    def show_target(self, truth: TrafficTruth, target: Target | None) -> None:
+        """In sumo-gui, highlight the road user the fused ``target`` is (the truth's user
+        nearest its gap and lateral offset, within :data:`TARGET_MATCH_RADIUS_M`) in
+        :data:`TARGET_COLOUR`, when it changes; the previous one loses its highlight."""
+        if self.gui is None:
+            return
+        shown = _matching_user(truth, target)
+        if shown == self._shown_target:
+            return
+        if self._shown_target is not None:  # sumo-gui names a highlight "<id>_hl<n>"
+            for polygon in self._api.polygon.getIDList():
+                if polygon.startswith(f"{self._shown_target}_hl"):
+                    self._api.polygon.remove(polygon)
+        if shown is not None:
+            self._api.vehicle.highlight(shown, TARGET_COLOUR)
+        self._shown_target = shown
 
     def _take_due_screenshots(self, t_s: float) -> None:
         """Ask sumo-gui for the screenshots due by ``t_s`` (written when it next draws)."""
@@ -472,6 +574,8 @@ class SumoTraffic:
     def _truth(
         self, collisions: tuple[str, ...], occupied_starts: tuple[str, ...] = ()
     ) -> TrafficTruth:
+        if self._frame is not None:
+            return self._truth_byo(collisions)
         x_ego, y_ego = self._api.vehicle.getPosition(EGO_ID)
         vehicles = []
         for vehicle_id in self._api.vehicle.getIDList():
@@ -516,3 +620,37 @@ class SumoTraffic:
             a_ego_mps2=self._api.vehicle.getAcceleration(EGO_ID),
             lane_changes_into_occupied=occupied_starts,
         )
+
+    def _truth_byo(self, collisions: tuple[str, ...]) -> TrafficTruth:
+        """The truth of a bring-your-own set-up in the ego's road frame (:mod:`.byo`); the
+        ego's x is its start position plus SUMO's odometer since it joined."""
+        vehicles, persons = self._frame.users()
+        odometer_m = self._api.vehicle.getDistance(EGO_ID) - self._odometer0_m
+        return TrafficTruth(
+            t_s=round(self._api.simulation.getTime() - self._t0_sumo_s, 9),
+            x_ego_m=self.scenario.ego_start_m + odometer_m,
+            vehicles=vehicles,
+            pedestrians=persons,
+            collisions=collisions,
+            v_ego_mps=self._api.vehicle.getSpeed(EGO_ID),
+            a_ego_mps2=self._api.vehicle.getAcceleration(EGO_ID),
+            route_left_m=self._frame.route_left_m(),
+        )
+
+
+TARGET_COLOUR = (0, 200, 255, 255)
+"""sumo-gui highlight of the fused target (cyan; the ego's is red)."""
+TARGET_MATCH_RADIUS_M = 3.0
+"""A fused target is "that road user" within this distance of its true gap and lateral offset."""
+
+
+def _matching_user(truth: TrafficTruth, target: Target | None) -> str | None:
+    """Id of the road user nearest the ``target``'s gap and lateral offset, if close enough."""
+    if target is None:
+        return None
+    best, best_m = None, TARGET_MATCH_RADIUS_M
+    for user in truth.vehicles:
+        distance = math.hypot(user.gap_m - target.gap_m, user.lateral_m - target.lateral_m)
+        if distance <= best_m:
+            best, best_m = user.id, distance
+    return best

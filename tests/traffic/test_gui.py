@@ -6,34 +6,10 @@ skipped and says so.
 
 from __future__ import annotations
 
-import os
-import shutil
-import subprocess
-import time
-
 import matplotlib.image
-import pytest
 from shipped_runs import SCENARIOS
 
 from acc_sumo.cli import main
-
-
-@pytest.fixture()
-def display(monkeypatch):
-    xvfb = shutil.which("Xvfb")
-    if xvfb is None:
-        pytest.skip("Xvfb is not installed (apt-get install xvfb)")
-    number = 90 + os.getpid() % 9
-    server = subprocess.Popen(
-        [xvfb, f":{number}", "-screen", "0", "1280x800x24", "-nolisten", "tcp"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    time.sleep(1.0)
-    monkeypatch.setenv("DISPLAY", f":{number}")
-    yield
-    server.terminate()
-    server.wait(timeout=10)
 
 
 def test_a_gui_run_writes_screenshots_of_the_road_and_the_highlighted_ego(display, tmp_path):

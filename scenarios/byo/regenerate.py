@@ -1,0 +1,141 @@
+"""Regenerate the bring-your-own SUMO example with SUMO's own tools (``netconvert``).
+
+    python scenarios/byo/regenerate.py
+
+writes, next to this file: ``highway_ramp.net.xml`` (built by the eclipse-sumo wheel's
+``netconvert`` from the plain XML below), ``highway_ramp.rou.xml`` (SUMO flows) and
+``highway_ramp.sumocfg``. The road: a two-lane highway (``m1``) with an on-ramp (``ramp``) that
+joins as an acceleration lane on ``m2``, which ends (ramp traffic must merge, SUMO's lane-change
+model decides when), then a left-hand curve of radius 400 m (``m3``) and a straight (``m4``).
+Nothing here is random: the flows' vehicles are drawn by SUMO at run time from the scenario's
+seed, so the same seed gives the same run.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import subprocess
+import tempfile
+from pathlib import Path
+
+from acc_sumo.traffic.road import netconvert_binary
+
+HERE = Path(__file__).resolve().parent
+NAME = "highway_ramp"
+MAIN_SPEED_MPS = 33.33
+"""Speed limit of the highway (120 km/h)."""
+RAMP_SPEED_MPS = 22.22
+"""Speed limit of the on-ramp (80 km/h)."""
+CURVE_RADIUS_M = 400.0
+CURVE_ANGLE_DEG = 60.0
+
+
+def _curve_shape(start: tuple[float, float]) -> str:
+    """Points of a left-hand arc starting at ``start`` heading +x."""
+    x0, y0 = start
+    points = []
+    for k in range(25):
+        phi = math.radians(CURVE_ANGLE_DEG) * k / 24
+        points.append(
+            (x0 + CURVE_RADIUS_M * math.sin(phi), y0 + CURVE_RADIUS_M * (1 - math.cos(phi)))
+        )
+    return " ".join(f"{x:.2f},{y:.2f}" for x, y in points), points[-1]
+
+
+def plain_xml() -> dict[str, str]:
+    shape, (xc, yc) = _curve_shape((850.0, 0.0))
+    phi = math.radians(CURVE_ANGLE_DEG)
+    xe, ye = xc + 300.0 * math.cos(phi), yc + 300.0 * math.sin(phi)
+    nodes = f"""<nodes>
+  <node id="A" x="0" y="0"/>
+  <node id="B" x="600" y="0"/>
+  <node id="R" x="300" y="-80"/>
+  <node id="C" x="850" y="0"/>
+  <node id="D" x="{xc:.2f}" y="{yc:.2f}"/>
+  <node id="E" x="{xe:.2f}" y="{ye:.2f}"/>
+</nodes>
+"""
+    edges = f"""<edges>
+  <edge id="m1" from="A" to="B" numLanes="2" speed="{MAIN_SPEED_MPS}"/>
+  <edge id="ramp" from="R" to="B" numLanes="1" speed="{RAMP_SPEED_MPS}"/>
+  <edge id="m2" from="B" to="C" numLanes="3" speed="{MAIN_SPEED_MPS}"/>
+  <edge id="m3" from="C" to="D" numLanes="2" speed="{MAIN_SPEED_MPS}" shape="{shape}"/>
+  <edge id="m4" from="D" to="E" numLanes="2" speed="{MAIN_SPEED_MPS}"/>
+</edges>
+"""
+    connections = """<connections>
+  <connection from="ramp" to="m2" fromLane="0" toLane="0"/>
+  <connection from="m1" to="m2" fromLane="0" toLane="1"/>
+  <connection from="m1" to="m2" fromLane="1" toLane="2"/>
+  <connection from="m2" to="m3" fromLane="1" toLane="0"/>
+  <connection from="m2" to="m3" fromLane="2" toLane="1"/>
+</connections>
+"""
+    return {"nod": nodes, "edg": edges, "con": connections}
+
+
+ROUTES = """<routes>
+  <vType id="car" length="4.5" width="1.8" carFollowModel="Krauss" speedDev="0.1"/>
+  <vType id="truck" length="12.0" width="2.5" vClass="truck" maxSpeed="23" speedDev="0.05"/>
+  <route id="r_main" edges="m1 m2 m3 m4"/>
+  <route id="r_ramp" edges="ramp m2 m3 m4"/>
+  <flow id="main" type="car" route="r_main" begin="0" end="3600" vehsPerHour="2400"
+        departLane="random" departSpeed="desired"/>
+  <flow id="main_truck" type="truck" route="r_main" begin="0" end="3600" vehsPerHour="300"
+        departLane="0" departSpeed="desired"/>
+  <flow id="ramp" type="car" route="r_ramp" begin="0" end="3600" vehsPerHour="500"
+        departLane="0" departSpeed="desired"/>
+</routes>
+"""
+
+CONFIG = f"""<configuration>
+  <input>
+    <net-file value="{NAME}.net.xml"/>
+    <route-files value="{NAME}.rou.xml"/>
+  </input>
+  <time>
+    <begin value="0"/>
+  </time>
+</configuration>
+"""
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        files = {}
+        for kind, text in plain_xml().items():
+            files[kind] = f"{NAME}.{kind}.xml"
+            (Path(tmp) / files[kind]).write_text(text)
+        subprocess.run(
+            [
+                netconvert_binary(),
+                "--node-files",
+                files["nod"],
+                "--edge-files",
+                files["edg"],
+                "--connection-files",
+                files["con"],
+                "--output-file",
+                f"{NAME}.net.xml",
+                "--no-turnarounds",
+                "true",
+                "--no-internal-links",
+                "false",
+                "--output.street-names",
+                "false",
+                "--no-warnings",
+                "true",
+            ],
+            check=True,
+            cwd=tmp,
+        )
+        net = (Path(tmp) / f"{NAME}.net.xml").read_text()
+        # the header's time stamp is the only difference between two builds: left out
+        (HERE / f"{NAME}.net.xml").write_text(re.sub(r"generated on \S+ by", "generated by", net))
+    (HERE / f"{NAME}.rou.xml").write_text(ROUTES)
+    (HERE / f"{NAME}.sumocfg").write_text(CONFIG)
+
+
+if __name__ == "__main__":
+    main()
