@@ -25,6 +25,7 @@ SUMMARY_KEYS: tuple[str, ...] = (
     "max_accel_mps2",
     "max_decel_mps2",
     "max_abs_jerk_mps3",
+    "max_abs_jerk_meas_mps3",
     "max_speed_mps",
     "final_speed_mps",
 )
@@ -71,19 +72,24 @@ class RunContext:
     """The run's host vehicle, for the battery energy."""
     mpc: MpcParams = field(default_factory=MpcParams)
     """The run's MPC parameters (its preset's), for the soft-limit bounds."""
+
+
 SOFT_LIMIT_FAMILIES = ("dd", "dv", "du", "u", "v")
 """The MPC's five soft-constraint families, Eq. (18)-(23), in slack order."""
 SLACK_ACTIVE = 1e-6
 """A slack above this counts as the soft limit being exceeded in the prediction."""
 
 
-def mpc_metrics(trace: pd.DataFrame) -> dict:
+def mpc_metrics(trace: pd.DataFrame, mpc: MpcParams | None = None) -> dict:
     """Solve times and soft-limit activity of an MPC run (empty for other controllers).
 
     ``soft_<family>_active_fraction`` is the share of follow-mode steps whose optimal plan
-    needed that family's slack (the predicted trajectory leaves the bound); ``soft_<family>
-    _max_slack`` the largest slack, in the family's unit (``r = -/+1``).
+    needed that family's slack (the predicted trajectory leaves the bound);
+    ``soft_<family>_max_relaxation`` the largest widening of that bound in the plan, in the
+    constraint's own unit: the slack ``eps`` times ``max(|r_min|, |r_max|)`` of the run's MPC
+    (Eq. 22, ``MpcParams.relaxation_scale``), i.e. by how much the plan violates the bound.
     """
+    mpc = mpc or MpcParams()
     if "solve_time_us" not in trace.columns:
         return {}
     solved = trace[trace["solve_time_us"].notna()]
@@ -98,7 +104,8 @@ def mpc_metrics(trace: pd.DataFrame) -> dict:
         slack = solved[f"slack_{family}"].to_numpy(dtype=float)
         active = slack > SLACK_ACTIVE
         result[f"soft_{family}_active_fraction"] = float(active.mean()) if len(slack) else None
-        result[f"soft_{family}_max_slack"] = float(slack.max()) if len(slack) else None
+        widening = slack * mpc.relaxation_scale(family)
+        result[f"soft_{family}_max_relaxation"] = float(widening.max()) if len(slack) else None
     return result
 
 
@@ -369,6 +376,29 @@ def table3_metrics(trace: pd.DataFrame) -> dict:
     }
 
 
+def measured_jerk_metrics(trace: pd.DataFrame) -> dict:
+    """The Table 3 jerk rows of the IMU's acceleration, beside the plant's true ones.
+
+    - ``max_abs_jerk_meas_mps3``: max of ``|jerk_meas_mps3|`` over the whole run (m/s^3).
+    - ``average_abs_jerk_meas_mps3``: mean of ``|jerk_meas_mps3|`` over the driving period
+      (m/s^3).
+
+    ``jerk_meas_mps3`` is the step difference of ``a_ego_meas_mps2``, what the controllers read
+    (``acc_sumo.sensors.imu``), as the paper measured its Table 3 jerk on the vehicle; steps
+    where the IMU read NaN are skipped. Both ``None`` without that column (SUMO peers) or
+    without a finite value. With ideal sensing the IMU is ideal and they equal the true ones.
+    """
+    if "jerk_meas_mps3" not in trace.columns:
+        return {"max_abs_jerk_meas_mps3": None, "average_abs_jerk_meas_mps3": None}
+    jerk = np.abs(trace["jerk_meas_mps3"].to_numpy(dtype=float))
+    finite = np.isfinite(jerk)
+    period = driving_period(trace)
+    return {
+        "max_abs_jerk_meas_mps3": float(jerk[finite].max()) if finite.any() else None,
+        "average_abs_jerk_meas_mps3": _mean_or_none(jerk[period & finite]),
+    }
+
+
 def min_time_headway_s(trace: pd.DataFrame) -> float | None:
     """Minimum time headway ``max(gap_m, 0) / v_ego_mps`` (s) over the steps with a target and
     ``v_ego_mps > HEADWAY_MIN_SPEED_MPS`` (0.5 m/s); ``None`` without such steps."""
@@ -521,11 +551,12 @@ def run_metrics(trace: pd.DataFrame, run: RunContext) -> dict:
         "sim_time_s": float(trace["t_s"].iloc[-1]),
         "step_s": step_s,
         **table3_metrics(trace),
+        **measured_jerk_metrics(trace),
         "min_time_headway_s": min_time_headway_s(trace),
         "cruise_speed_error_rms_mps": cruise_speed_error_rms_mps(trace, run.set_speed_mps),
         **comfort_metrics(trace, step_s),
         **energy_metrics(trace, run.vehicle),
-        **mpc_metrics(trace),
+        **mpc_metrics(trace, run.mpc),
         **limit_exceedance(trace, mpc_bounds(run.mpc)),
         **perception_metrics(trace),
     }
@@ -585,6 +616,10 @@ METRIC_INFO: dict[str, MetricInfo] = {
     "average_decel_mps2": MetricInfo("average deceleration", "m/s^2", None),
     "max_abs_jerk_mps3": MetricInfo("max jerk", "m/s^3", "lower"),
     "average_abs_jerk_mps3": MetricInfo("average jerk", "m/s^3", "lower"),
+    "max_abs_jerk_meas_mps3": MetricInfo("max jerk (measured by the IMU)", "m/s^3", "lower"),
+    "average_abs_jerk_meas_mps3": MetricInfo(
+        "average jerk (measured by the IMU)", "m/s^3", "lower"
+    ),
     "average_speed_mps": MetricInfo("average speed", "m/s", None),
     "min_gap_m": MetricInfo("min inter distance", "m", "higher"),
     "max_distance_error_m": MetricInfo("max distance error (dd < 0)", "m", "higher"),
@@ -647,7 +682,10 @@ METRIC_INFO: dict[str, MetricInfo] = {
                 f"soft_{family}_active_fraction",
                 MetricInfo(f"share of steps with {family} slack", "", "lower"),
             ),
-            (f"soft_{family}_max_slack", MetricInfo(f"max {family} slack", unit, "lower")),
+            (
+                f"soft_{family}_max_relaxation",
+                MetricInfo(f"max {family} bound relaxation in the plan (|r| eps)", unit, "lower"),
+            ),
             (
                 f"exceed_{family}_fraction",
                 MetricInfo(f"share of follow steps outside the {family} bound", "", "lower"),

@@ -26,6 +26,7 @@ from acc_sumo.metrics import (
     max_distance_error_m,
     min_time_headway_s,
     missed_target_steps,
+    mpc_metrics,
     phantom_brake_events,
     run_metrics,
     sensing_metrics,
@@ -393,3 +394,21 @@ def test_perception_metrics_in_run_metrics_and_none_without_the_measured_gap():
     metrics = run_metrics(old, RunContext(step_s=0.05))
     assert metrics["false_target_steps"] is None and metrics["missed_target_steps"] is None
     assert metrics["phantom_brake_events"] == 0
+
+
+def test_soft_limit_relaxation_is_reported_in_the_constraints_unit():
+    """``soft_<f>_max_relaxation`` is the slack times |r| (Eq. 22), not the bare slack."""
+    from acc_sumo.controller.mpc import MpcParams
+
+    n = 20
+    v = np.full(n, 10.0)
+    trace = add_mpc_and_fusion(make_trace(v, step_s=0.1, gap_m=np.full(n, 20.0)))
+    trace["slack_du"] = np.linspace(0.0, 2.0, n)
+    pairs = ((-1.0, 1.0), (-2.0, 2.0), (-0.25, 0.25), (-0.5, 0.1), (0.0, 3.0))
+    metrics = mpc_metrics(trace, MpcParams(family_relaxation=pairs))
+    assert metrics["soft_du_max_relaxation"] == pytest.approx(0.25 * 2.0)
+    for family, (r_min, r_max) in zip(SOFT_LIMIT_FAMILIES, pairs, strict=True):
+        slack = trace[f"slack_{family}"].max()
+        scale = max(abs(r_min), abs(r_max))
+        assert metrics[f"soft_{family}_max_relaxation"] == pytest.approx(scale * slack)
+    assert "soft_du_max_slack" not in metrics

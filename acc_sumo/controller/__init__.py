@@ -8,11 +8,15 @@ from dataclasses import dataclass, field
 from acc_sumo.controller.acc import AccController, AccParams
 from acc_sumo.controller.base import FollowLaw, FollowState, UpperController
 from acc_sumo.controller.fuzzy import FuzzyWeightScheduler
+from acc_sumo.controller.fuzzy_table import FuzzyWeightTable
 from acc_sumo.controller.lqr import LqrFollowLaw
 from acc_sumo.controller.mpc import DEFAULT_BACKEND, MpcFollowLaw
 from acc_sumo.controller.presets import PRESET_NAMES, PRESETS, ControllerPreset, Weights
 from acc_sumo.controller.qp import BACKENDS
 from acc_sumo.signals import Observation, Target, Timing
+
+FUZZY_EVALUATIONS = ("table", "exact")
+"""How the dynamic MPC's fuzzy weights are evaluated (``FollowLawOptions.fuzzy_evaluation``)."""
 
 
 @dataclass(frozen=True)
@@ -25,6 +29,16 @@ class FollowLawOptions:
     """QP back-end of the MPCs (``None``: the MPC's default)."""
     constant_weights: Weights | None = None
     """Override of the constant MPC's ``(Q_d, Q_v, Q_a)`` (``None``: the preset's)."""
+    fuzzy_evaluation: str = "table"
+    """Fuzzy weights of the dynamic MPC: ``table`` (interpolated, :mod:`.fuzzy_table`) or
+    ``exact`` (the Mamdani inference of :mod:`.fuzzy` at every step)."""
+
+    def __post_init__(self) -> None:
+        if self.fuzzy_evaluation not in FUZZY_EVALUATIONS:
+            raise ValueError(
+                f"unknown fuzzy evaluation {self.fuzzy_evaluation!r}; "
+                f"choose one of {FUZZY_EVALUATIONS}"
+            )
 
 
 def _lqr(preset: ControllerPreset, options: FollowLawOptions) -> FollowLaw:
@@ -37,7 +51,8 @@ def _constant_mpc(preset: ControllerPreset, options: FollowLawOptions) -> Follow
 
 
 def _dynamic_mpc(preset: ControllerPreset, options: FollowLawOptions) -> FollowLaw:
-    scheduler = FuzzyWeightScheduler(preset.fuzzy)
+    exact = options.fuzzy_evaluation == "exact"
+    scheduler = (FuzzyWeightScheduler if exact else FuzzyWeightTable)(preset.fuzzy)
     theta_d, theta_v, theta_a = preset.fuzzy_gains
 
     def fuzzy_weights(state: FollowState) -> Weights:

@@ -55,10 +55,62 @@ TABLE_1: tuple[str, ...] = (
 """Table 1 of the paper as printed: rows ``dd``, columns ``dv`` (both SN..SP), each cell the
 output sets ``{w_d, w_v, w_a}``."""
 
+FITTED_OUTPUT_SHAPE: tuple[float, float] = (0.8618, 0.9948)
+"""``(crossover, edge membership)`` of the output sigmoids ``T`` and ``L``, fitted by
+:func:`fit_output_shapes` to :data:`PRINTED_WEIGHTS` (provenance in :func:`fit_output_shapes`)."""
+
 Variable = Literal["dd", "dv", "w_d", "w_v", "w_a"]
 Shape = tuple[str, str, tuple[float, ...]]
 """``(set label, kind, parameters)``: kind ``"tri"`` with ``(a, b, c)`` (feet ``a``, ``c``, peak
 ``b``) or ``"sig"`` with ``(centre, slope)``, ``mu = 1 / (1 + exp(-slope (x - centre)))``."""
+
+
+@dataclass(frozen=True)
+class PrintedWeight:
+    """A weight factor value the paper prints, with the inputs at the instant it refers to."""
+
+    where: str
+    """Where it is printed."""
+    weight: Literal["Q_d", "Q_v", "Q_a"]
+    """Which weight factor."""
+    value: float
+    """The printed value."""
+    theta: float
+    """The correction coefficient of Eq. (25) in that case (``Q = theta w``)."""
+    inputs: tuple[tuple[float, float], ...]
+    """``(dd, dv)`` at the instants the value refers to: our run of that case (open in the
+    paper, which does not plot its inputs), sampled at 1 s."""
+
+
+PRINTED_WEIGHTS: tuple[PrintedWeight, ...] = (
+    PrintedWeight(
+        where="Sec. 5.2 on Fig. 8(e): 'Q_d stays at 0.22 before 7.5 s due to the large "
+        "inter-distance'",
+        weight="Q_d",
+        value=0.22,
+        theta=5.0,
+        # Fig. 8 dynamic MPC, ideal sensing, t = 0..7 s: dd 61 -> 17 m (saturated at 30 m
+        # until ~4.8 s), dv -5 -> -6 m/s.
+        inputs=(
+            (61.0, -5.0),
+            (55.0, -5.3),
+            (48.0, -5.8),
+            (42.0, -5.9),
+            (36.0, -6.0),
+            (30.0, -6.0),
+            (24.0, -6.0),
+            (19.0, -6.0),
+        ),
+    ),
+)
+"""Every weight value the paper prints as a number. The rest of its weight statements are
+orderings or trends, which the fit does not target but which hold with the fitted shapes
+(``tests/controller/test_fuzzy.py``): Sec. 5.2 on Fig. 8(e), 'Q_a and Q_v are greater than
+Q_d' before 7.5 s; Sec. 5.1 on Fig. 7(e), at the cut-in 'Q_d increases sharply', 'Q_v
+increases slightly', 'Q_a decreases', and after 10 s Q_d, Q_v fall and Q_a rises; Sec. 6.2 on
+Fig. 13(e), a large Q_a while the gap is large, Q_d up and Q_a down as it closes; Sec. 4.2,
+the ranges Q_d in [0, 7.5], Q_v, Q_a in [0, 5] with theta = 5. Fig. 7(e), 8(e) and 13(e) print
+no other number, and Fig. 3 (the shapes) no value."""
 
 
 def rule_table() -> dict[tuple[str, str], tuple[str, str, str]]:
@@ -102,6 +154,13 @@ class FuzzyParams:
     sigmoid_edge_membership: float = 0.95
     """Membership of the outer sigmoids at their universe end; sets the slope (open; 0.95 makes
     them smooth, as the paper asks, while SN is still 0.05 at MN's peak)."""
+    output_sigmoid_crossover: float | None = FITTED_OUTPUT_SHAPE[0]
+    """``sigmoid_crossover`` of the outputs' outer sets ``T`` and ``L`` (the same for ``w_d``,
+    ``w_v``, ``w_a``); ``None``: the inputs' value (evenly spread). Default: fitted to the
+    weights the paper prints (:data:`FITTED_OUTPUT_SHAPE`)."""
+    output_sigmoid_edge_membership: float | None = FITTED_OUTPUT_SHAPE[1]
+    """``sigmoid_edge_membership`` of ``T`` and ``L``; ``None``: the inputs' value. Default:
+    fitted (:data:`FITTED_OUTPUT_SHAPE`)."""
 
     def __post_init__(self) -> None:
         for name in ("dd_range_m", "dv_range_mps", "w_d_range", "w_v_range", "w_a_range"):
@@ -110,12 +169,25 @@ class FuzzyParams:
                 raise ValueError(f"{name} must be a finite (low, high) with low < high: {(lo, hi)}")
         if self.output_points < 11:
             raise ValueError(f"output_points must be >= 11: {self.output_points}")
-        if not 0.0 < self.sigmoid_crossover < 1.0:
-            raise ValueError(f"sigmoid_crossover must be in (0, 1): {self.sigmoid_crossover}")
-        if not 0.5 < self.sigmoid_edge_membership < 1.0:
-            raise ValueError(
-                f"sigmoid_edge_membership must be in (0.5, 1): {self.sigmoid_edge_membership}"
+        for name in ("sigmoid_crossover", "output_sigmoid_crossover"):
+            value = getattr(self, name)
+            if value is not None and not 0.0 < value < 1.0:
+                raise ValueError(f"{name} must be in (0, 1): {value}")
+        for name in ("sigmoid_edge_membership", "output_sigmoid_edge_membership"):
+            value = getattr(self, name)
+            if value is not None and not 0.5 < value < 1.0:
+                raise ValueError(f"{name} must be in (0.5, 1): {value}")
+
+    def sigmoid_shape(self, variable: Variable) -> tuple[float, float]:
+        """``(crossover, edge membership)`` of ``variable``'s outer sigmoid sets."""
+        if variable in OUTPUTS:
+            crossover = self.output_sigmoid_crossover
+            edge = self.output_sigmoid_edge_membership
+            return (
+                self.sigmoid_crossover if crossover is None else crossover,
+                self.sigmoid_edge_membership if edge is None else edge,
             )
+        return self.sigmoid_crossover, self.sigmoid_edge_membership
 
     def universe(self, variable: Variable) -> tuple[float, float]:
         """``(low, high)`` of ``variable`` (one of ``VARIABLES``)."""
@@ -149,10 +221,9 @@ def set_shapes(variable: Variable, params: FuzzyParams | None = None) -> tuple[S
     anchors = [lo + k * step for k in range(n)]
     # Sigmoid: centre a fraction of the way from the neighbour's peak to the end; the slope makes
     # mu(end) = sigmoid_edge_membership.
-    offset = params.sigmoid_crossover * step
-    slope = math.log(params.sigmoid_edge_membership / (1.0 - params.sigmoid_edge_membership)) / (
-        step - offset
-    )
+    crossover, edge = params.sigmoid_shape(variable)
+    offset = crossover * step
+    slope = math.log(edge / (1.0 - edge)) / (step - offset)
     shapes: list[Shape] = [(labels[0], "sig", (anchors[1] - offset, -slope))]
     for k in range(1, n - 1):
         shapes.append((labels[k], "tri", (anchors[k - 1], anchors[k], anchors[k + 1])))
@@ -270,3 +341,62 @@ class FuzzyWeightScheduler:
     def membership(self, variable: Variable, x: float | np.ndarray) -> dict[str, np.ndarray]:
         """Membership of ``x`` in each set of ``variable`` under this scheduler's parameters."""
         return membership(variable, x, self.params)
+
+
+EVEN_OUTPUT_SHAPE: tuple[float, float] = (0.5, 0.95)
+"""``(crossover, edge membership)`` of evenly spread output sigmoids (the inputs' values)."""
+_WEIGHT_INDEX = {"Q_d": 0, "Q_v": 1, "Q_a": 2}
+
+
+def printed_weight_errors(params: FuzzyParams, printed=PRINTED_WEIGHTS) -> np.ndarray:
+    """``ln(ours / printed)`` at every input sample of every printed weight."""
+    scheduler = FuzzyWeightScheduler(params)
+    errors = []
+    for record in printed:
+        j = _WEIGHT_INDEX[record.weight]
+        for dd, dv in record.inputs:
+            ours = record.theta * scheduler.weights(dd, dv)[j]
+            errors.append(math.log(max(ours, 1e-9) / record.value))
+    return np.array(errors)
+
+
+def fit_output_shapes(
+    printed=PRINTED_WEIGHTS, base: FuzzyParams | None = None, regularisation: float = 0.05
+) -> tuple[float, float]:
+    """Fit ``(crossover, edge membership)`` of the output sigmoids to the printed weights.
+
+    Least squares (``scipy.optimize.least_squares``) over ``(crossover, logit(edge))`` of the
+    log errors :func:`printed_weight_errors` plus ``regularisation`` times the distance to the
+    evenly spread shapes (:data:`EVEN_OUTPUT_SHAPE`): one printed number cannot fix two
+    parameters, so of the shapes that meet it the fit takes the one nearest the even spread.
+    The inputs' shapes stay evenly spread (no printed value depends on them alone).
+
+    Provenance of :data:`FITTED_OUTPUT_SHAPE` (issue 14): this function with its defaults. The
+    evenly spread shapes give ``Q_d`` 0.94-0.99 at the Fig. 8 samples (printed: 0.22).
+    """
+    from scipy.optimize import least_squares
+
+    base = base or FuzzyParams()
+    even = np.array([EVEN_OUTPUT_SHAPE[0], _logit(EVEN_OUTPUT_SHAPE[1])])
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        params = _with_output_shape(base, float(x[0]), _expit(float(x[1])))
+        return np.append(printed_weight_errors(params, printed), regularisation * (x - even))
+
+    lower, upper = [0.05, _logit(0.6)], [0.98, _logit(0.999)]
+    fit = least_squares(residuals, even, bounds=(lower, upper), diff_step=1e-3)
+    return round(float(fit.x[0]), 4), round(_expit(float(fit.x[1])), 4)
+
+
+def _with_output_shape(base: FuzzyParams, crossover: float, edge: float) -> FuzzyParams:
+    from dataclasses import replace
+
+    return replace(base, output_sigmoid_crossover=crossover, output_sigmoid_edge_membership=edge)
+
+
+def _logit(p: float) -> float:
+    return math.log(p / (1.0 - p))
+
+
+def _expit(x: float) -> float:
+    return 1.0 / (1.0 + math.exp(-x))

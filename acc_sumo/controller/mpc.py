@@ -6,9 +6,25 @@ condensed over the horizon (16). The cost (17) weights the predicted states with
 softened family by family (22)-(23), one slack per family; the QP (24) has the decision
 ``x = [dU (N_c); eps (5)]``.
 
-Everything that does not depend on the state or on the weights is built once in
-:class:`MpcProblem`; since the weights enter the Hessian linearly, the per-step assembly of ``P``
-and ``q`` is a few small matrix products (no Python loop per step).
+Slack cost: Eq. (23) writes the slack term as ``eps' gamma eps`` while Eq. (24), the matrix the
+paper hands its QP solver (``min 1/2 x'Hx + F'x``), prints the slack block ``H_eps = gamma``,
+i.e. a cost of ``1/2 gamma eps^2`` (the state block of the same matrix, ``2 (B_d'QB_d + R)``,
+does carry the factor 2 of Eq. 17, so the two equations disagree by 2 on the slacks only). We
+follow Eq. (24): it is what the paper's solver was given, so it is what produced the paper's
+numbers. A bound relaxed by ``|r| eps`` (Eq. 22) then costs ``gamma / (2 r^2)`` per squared
+unit of violation. (The calibration table of issue 14 was measured with the other reading,
+``gamma eps^2``, i.e. ``gamma / r^2``; its ``r`` equals ours times ``sqrt 2``: its r = 0.25 is
+our r = 0.177.)
+
+Relaxation coefficients (Eq. 22, open in the paper): ``MpcParams.relaxation`` serves all five
+families unless ``MpcParams.family_relaxation`` gives a pair per family. No principled
+per-family grouping was found. The natural candidate, one dimensionless ``rho`` scaled by each
+family's half-range (``r_f = rho (ub_f - lb_f) / 2``: 2.5 m, 3 m/s, 0.06, 5 m/s^2, 20 m/s),
+makes the move limit some 80 times stiffer than the input limit, the stiff jerk limit SPEC
+section 12 found to collide. Measured (issue 14, Fig. 7/8 ideal, Table 3 fused): rho = 0.2
+leaves a Fig. 7 min gap of 2.0 / 2.4 m (constant / dynamic; score 0.63), rho = 0.1, 0.05 and
+0.02 collide in Fig. 7. So the paper presets use one ``r`` in each constraint's own unit,
+calibrated once (``acc-sumo calibrate``, ``acc_sumo.controller.presets.CALIBRATED_RELAXATION``).
 """
 
 from __future__ import annotations
@@ -43,12 +59,18 @@ class MpcParams:
     jerk_weight: float = 2.0
     """``R_jerk``: weight of each squared move ``du`` (Eq. 17)."""
     slack_weight: float = 20.0
-    """``gamma``: weight of each squared slack, the same for all five families (Eq. 23)."""
+    """``gamma``: weight of the slacks, the same for all five families (Eq. 23, 24); a slack
+    costs ``1/2 gamma eps^2`` (the Hessian block ``H_eps = gamma`` of Eq. 24, module doc)."""
     relaxation: tuple[float, float] = (-1.0, 1.0)
     """``(r_min, r_max)``: relaxation coefficients of the soft bounds,
-    ``lb + r_min eps <= g <= ub + r_max eps`` (Eq. 22). Open in the paper; the natural choice
-    ``-/+1`` relaxes each bound by ``eps`` in the constraint's own unit. Need
+    ``lb + r_min eps <= g <= ub + r_max eps`` (Eq. 22), for every family without its own pair
+    in ``family_relaxation``. Open in the paper; ``-/+1`` (this default, the literal reading)
+    relaxes each bound by ``eps`` in the constraint's own unit; the paper presets use the
+    calibrated value (``acc_sumo.controller.presets.CALIBRATED_RELAXATION``). Need
     ``r_min <= 0 <= r_max``."""
+    family_relaxation: tuple[tuple[float, float], ...] | None = None
+    """``(r_min, r_max)`` per family, in the order of :data:`SLACK_FAMILIES` (``dd, dv, du, u,
+    v``; the paper's ``r^dd, r^dv, r^du, r^a, r^v``), or ``None``: ``relaxation`` for all."""
     dd_bounds_m: tuple[float, float] = (0.0, 5.0)
     """Bounds on the predicted distance error ``dd`` (Eq. 18)."""
     dv_bounds_mps: tuple[float, float] = (-3.0, 3.0)
@@ -65,9 +87,16 @@ class MpcParams:
             raise ValueError(f"need 1 <= N_c <= N_p: {self.control_steps}, {self.horizon_steps}")
         if not (self.jerk_weight > 0 and self.slack_weight > 0):
             raise ValueError("R_jerk and gamma must be positive (strictly convex QP)")
-        r_min, r_max = self.relaxation
-        if not r_min <= 0 <= r_max:
-            raise ValueError(f"relaxation needs r_min <= 0 <= r_max: {self.relaxation}")
+        if self.family_relaxation is not None and len(self.family_relaxation) != len(
+            SLACK_FAMILIES
+        ):
+            raise ValueError(f"family_relaxation needs one pair per family {SLACK_FAMILIES}")
+        for family in SLACK_FAMILIES:
+            r_min, r_max = self.relaxation_of(family)
+            if not r_min <= 0 <= r_max:
+                raise ValueError(
+                    f"relaxation of {family} needs r_min <= 0 <= r_max: {r_min, r_max}"
+                )
         for name in (
             "dd_bounds_m",
             "dv_bounds_mps",
@@ -78,6 +107,20 @@ class MpcParams:
             lo, hi = getattr(self, name)
             if not lo <= hi:
                 raise ValueError(f"{name} must be (low, high) with low <= high: {(lo, hi)}")
+
+    def relaxation_of(self, family: str) -> tuple[float, float]:
+        """``(r_min, r_max)`` of ``family`` (one of :data:`SLACK_FAMILIES`)."""
+        if self.family_relaxation is None:
+            return self.relaxation
+        r_min, r_max = self.family_relaxation[SLACK_FAMILIES.index(family)]
+        return float(r_min), float(r_max)
+
+    def relaxation_scale(self, family: str) -> float:
+        """``max(|r_min|, |r_max|)`` of ``family``: by how much one unit of its slack widens
+        its bound, in the constraint's own unit (the plan's violation is this times ``eps``:
+        with ``eps > 0`` some row binds at its relaxed bound, else ``eps`` could shrink)."""
+        r_min, r_max = self.relaxation_of(family)
+        return max(abs(r_min), abs(r_max))
 
 
 class QpData(NamedTuple):
@@ -174,7 +217,7 @@ class MpcProblem:
         free = np.hstack([self.a_d, self.g_d[:, None]])  # free response over z = [xi, w]
         self._p_const = np.zeros((self.n_x, self.n_x))
         self._p_const[:n_c, :n_c] = 2.0 * p.jerk_weight * np.eye(n_c)
-        self._p_const[n_c:, n_c:] = 2.0 * p.slack_weight * np.eye(self.n_eps)
+        self._p_const[n_c:, n_c:] = p.slack_weight * np.eye(self.n_eps)  # Eq. 24: H_eps = gamma
         p_pieces = np.zeros((3, self.n_x, self.n_x))
         q_pieces = np.zeros((3, self.n_x, 5))
         for k, sel in enumerate(selectors):
@@ -217,14 +260,14 @@ class MpcProblem:
         lb = np.concatenate([np.full(len(f[0]), f[2][0]) for f in families])
         ub = np.concatenate([np.full(len(f[0]), f[2][1]) for f in families])
         one_hot = np.eye(self.n_eps)[family]
-        r_min, r_max = p.relaxation
+        r_min, r_max = np.array([p.relaxation_of(f) for f in SLACK_FAMILIES]).T  # (5,) each
         m = len(g)
         self.constraint_family = np.concatenate([family, family, np.arange(self.n_eps)])
         """Slack family (index into SLACK_FAMILIES) of each row of ``A``."""
         self.A = np.vstack(
             [
-                np.hstack([g, -r_min * one_hot]),
-                np.hstack([g, -r_max * one_hot]),
+                np.hstack([g, -one_hot * r_min]),
+                np.hstack([g, -one_hot * r_max]),
                 np.hstack([np.zeros((self.n_eps, n_c)), np.eye(self.n_eps)]),
             ]
         )
@@ -274,7 +317,8 @@ class MpcStepResult:
     du0: float
     """First move ``du(k)`` [m/s^2], applied as ``u(k) = u(k-1) + du(k)``."""
     slacks: dict[str, float]
-    """Optimal slack per family (``dd, dv, du, u, v``), in the constraint's unit; NaN on hold."""
+    """Optimal slack ``eps`` per family (``dd, dv, du, u, v``); NaN on hold. The bound it
+    relaxes moves by ``MpcParams.relaxation_scale(family) * eps`` in the constraint's unit."""
     status: str
     """Solver status; ``a:..->b:..`` when back-end ``b`` replaced a failed ``a``; ``hold(..)``
     when both failed."""

@@ -24,7 +24,8 @@ class ControllerPreset:
     """All upper-level parameters of one preset."""
 
     name: str
-    """``simulation`` (paper Sec. 5) or ``experiment`` (paper Sec. 6)."""
+    """``simulation`` (paper Sec. 5) or ``experiment`` (paper Sec. 6), ``-literal`` with the
+    literal relaxation coefficients ``r = -/+1``."""
     constant_weights: Weights
     """``(Q_d, Q_v, Q_a)`` of the constant-weight MPC: 5/5/5 in simulation (Sec. 5.1),
     10/10/10 in the experiment (Table 3; Fig. 12 also shows 10/10/25)."""
@@ -42,7 +43,8 @@ class ControllerPreset:
     lqr: LqrParams = field(default_factory=LqrParams)
     """LQR weights, Eq. (11) (identical in both presets: the paper gives one LQR)."""
     mpc: MpcParams = field(default_factory=MpcParams)
-    """MPC horizon, constraints and slack weights, Eq. (13)-(24) (identical in both)."""
+    """MPC horizon, constraints and slack weights, Eq. (13)-(24) (identical in both; the
+    relaxation coefficients: :data:`CALIBRATED_RELAXATION`, or ``-/+1`` in ``*-literal``)."""
     fuzzy: FuzzyParams = field(default_factory=FuzzyParams)
     """Membership functions and rules, Table 1 (identical in both)."""
 
@@ -55,13 +57,62 @@ class ControllerPreset:
                 raise ValueError(f"{label} must be three non-negative numbers, got {values}")
 
 
+CALIBRATED_RELAXATION: float = 0.25
+"""``r`` of the paper presets: ``(r_min, r_max) = (-r, +r)`` for all five soft-constraint
+families (Eq. 22; open in the paper), the one place this value lives.
+
+Provenance: ``acc-sumo calibrate`` on 2026-12-15 on the code of issue 14 (lower-loop
+anti-windup, IMU with measured jerk, fitted membership shapes, the fuzzy lookup table), default
+grid ``1, 0.7, 0.5, 0.4, 0.35, 0.3, 0.27, 0.25, 0.22, 0.2, 0.18, 0.16, 0.14, 0.12, 0.1, 0.07``,
+Table 3 seeds 1-10 (results/paper/calibration/). Rule: the lowest score (mean |ln(ours/paper)|
+over the 16 printed constant/dynamic MPC numbers, Table 3 jerk from the measured acceleration)
+among the values that keep every Fig. 7/8 claim and the Table 3 max-jerk claim in >= 7 of 10
+seeds. Result: r = 0.25, score 0.356 (issue 14 asked for <= 0.30: not met), Table 3 max-jerk
+ordering in 8 of 10 seeds (literal r = 1: score 0.383, 0 of 10). The lowest score overall,
+0.291 at r = 0.4, keeps the Fig. 7/8 claims but the max-jerk claim in 0 of 10 seeds.
+Known cost: with any r <= 0.4 the constant-weight MPC stops 1.83 m (criterion 2 m) behind the
+stationary car of ``maneuvers/ncap_ad_stationary_130kmh`` (3.82 m at r = 1): in follow mode it
+first accelerates toward the car (the paper's FC may exceed the set speed); with
+``--limit-to-set-speed`` (production) it stops 2.76 m behind.
+Slack cost ``1/2 gamma eps^2`` (Eq. 24): this r = 0.25 is issue 14's r = 0.354 (times sqrt 2)."""
+LITERAL_RELAXATION: float = 1.0
+"""The literal reading of Eq. (22): ``r = -/+1``, each bound relaxed by ``eps`` in its own unit
+(the ``*-literal`` presets)."""
+
+
+def paper_mpc(r: float = CALIBRATED_RELAXATION) -> MpcParams:
+    """The paper's MPC (Eq. 13-24) with relaxation coefficients ``-/+r`` for every family."""
+    return MpcParams(relaxation=(-r, r))
+
+
+def _paper_presets(suffix: str, r: float) -> dict[str, ControllerPreset]:
+    """The simulation and experiment presets (paper Sec. 5, 6) with relaxation ``-/+r``."""
+    return {
+        f"simulation{suffix}": ControllerPreset(
+            name=f"simulation{suffix}",
+            constant_weights=(5.0, 5.0, 5.0),
+            fuzzy_gains=(5.0, 5.0, 5.0),
+            mpc=paper_mpc(r),
+        ),
+        f"experiment{suffix}": ControllerPreset(
+            name=f"experiment{suffix}",
+            constant_weights=(10.0, 10.0, 10.0),
+            fuzzy_gains=(10.0, 10.0, 20.0),
+            mpc=paper_mpc(r),
+        ),
+    }
+
+
 PRESETS: dict[str, ControllerPreset] = {
-    "simulation": ControllerPreset(
-        name="simulation", constant_weights=(5.0, 5.0, 5.0), fuzzy_gains=(5.0, 5.0, 5.0)
-    ),
-    "experiment": ControllerPreset(
-        name="experiment", constant_weights=(10.0, 10.0, 10.0), fuzzy_gains=(10.0, 10.0, 20.0)
-    ),
+    **_paper_presets("", CALIBRATED_RELAXATION),
+    **_paper_presets("-literal", LITERAL_RELAXATION),
 }
+"""``simulation`` and ``experiment`` use :data:`CALIBRATED_RELAXATION`; ``simulation-literal``
+and ``experiment-literal`` are the same with the literal ``r = -/+1``."""
+LITERAL_OF: dict[str, str] = {
+    "simulation": "simulation-literal",
+    "experiment": "experiment-literal",
+}
+"""Each calibrated paper preset's literal twin."""
 PRESET_NAMES: tuple[str, ...] = tuple(PRESETS)
 """The names a scenario's ``preset`` key accepts (defined once, here)."""

@@ -83,7 +83,7 @@ class OsqpBackend:
         "eps_prim_inf": 1e-9,
         "eps_dual_inf": 1e-9,
         "max_iter": 100000,
-        "adaptive_rho_interval": 10,
+        "adaptive_rho_interval": 25,
         "adaptive_rho_tolerance": 2.0,
         "polishing": True,
         "polish_refine_iter": 5,
@@ -95,7 +95,10 @@ class OsqpBackend:
     Measured on 1000 random states (see :mod:`acc_sumo.studies.bench`): ADMM needs hundreds of
     iterations on this QP (median ~400, worst ~25 000), so ``max_iter`` is raised and the step
     size ``rho`` is adapted more often and more eagerly than OSQP's defaults; looser tolerances
-    (1e-5) made polishing fail on ~1 % of states with first-move errors up to 2e-2."""
+    (1e-5) made polishing fail on ~1 % of states with first-move errors up to 2e-2. With the
+    slack block of Eq. (24) (``H_eps = gamma``, half the earlier ``2 gamma``) an interval of 10
+    hit ``max_iter`` on 2 of 600 warm-started states; 25 solved all of them, first moves within
+    2e-12 of DAQP, at r = 1 and r = 0.2 (issue 14)."""
 
     def __init__(self, **settings: float | bool) -> None:
         self.settings = {**self.SETTINGS, **settings}

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 from acc_sumo.checks import check_finite, require, require_probability
+from acc_sumo.sensors.imu import ImuSettings
 
 FUSION_RULES = ("highway", "paper")
 """Values of ``SensorSettings.fusion_rule``: the highway rule (default) or the paper's Eq. (8)."""
@@ -255,6 +256,10 @@ class SensorSettings:
     """Radar settings in clear weather (``[sensors.radar]``)."""
     camera: CameraSettings = field(default_factory=CameraSettings)
     """Camera settings in clear weather (``[sensors.camera]``)."""
+    imu: ImuSettings = field(default_factory=ImuSettings)
+    """The host's IMU, whose acceleration a_h the controllers read (``[sensors.imu]``,
+    ``acc_sumo.sensors.imu``); used with any sensing but ``ideal``, which reads the plant's true
+    acceleration. Not scaled by the weather."""
     weather: str = "clear"
     """One of "clear", "rain", "fog", "night"; scales the sensors by ``WEATHER_FACTORS``.
     Use ``camera_for_weather`` / ``radar_for_weather`` to get the settings the models run with."""
@@ -286,6 +291,7 @@ class SensorSettings:
         require(
             isinstance(self.camera, CameraSettings), self, "camera", "a CameraSettings instance"
         )
+        require(isinstance(self.imu, ImuSettings), self, "imu", "an ImuSettings instance")
         require(
             self.weather in WEATHER_FACTORS,
             self,

@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from acc_sumo.controller.mpc import MpcParams
 from acc_sumo.scenario.load import parse_scenario, read_toml, validate
 from acc_sumo.scenario.spec import ScenarioError
 from acc_sumo.scenario.sweep_file import (
@@ -97,6 +98,9 @@ class RunSpec:
     params: dict[str, Any]
     """What this run varies, for the results table: ``sample``, ``grid_index`` and each
     varied dotted key with its value (grid keys first, then random keys, in file order)."""
+    mpc: MpcParams | None = None
+    """MPC parameters instead of the preset's (``SimulationSettings.mpc``; set by
+    ``acc-sumo calibrate``, which then hashes them into ``key`` too); ``None`` in sweeps."""
 
 
 @dataclass(frozen=True)

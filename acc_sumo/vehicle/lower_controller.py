@@ -7,6 +7,7 @@ or pressure (Eq. 28) + PID on ``e = a_des - a_h`` -> ``ActuatorCommand`` for the
 from __future__ import annotations
 
 import math
+from collections import deque
 
 from acc_sumo.signals import Timing
 from acc_sumo.vehicle import dynamics
@@ -44,10 +45,17 @@ class LowerController:
     (5 N*m vs. the inverse model's 15 N*m per m/s^2; 5 kPa vs. 153 kPa per m/s^2), and the
     feed-forward does the bulk of the work.
 
-    Anti-windup (open in the paper): conditional integration -- the integrator is not advanced
-    while the unclipped command lies beyond a limit (0, torque/power envelope, P_max) and the error
-    pushes it further out. On a drive/brake switch the integrator and the derivative memory are
-    reset: the integral is in N*m or kPa and cannot be handed to the other actuator.
+    Anti-windup (open in the paper; ``LowerControllerParams.anti_windup``): conditional
+    integration -- the integrator is not advanced while the unclipped command lies beyond a limit
+    (0, torque/power envelope, P_max) and the error pushes it further out, nor while the
+    feed-forward is still in transit through the actuators: a first-order model of the actuator
+    path (dead time, then the active actuator's lag, both from ``ActuatorParams``) runs beside the
+    PID on a_des, and the integrator waits until that model acceleration is within
+    ``transit_band_mps2`` of a_des. Without the second condition the integrator collects the
+    error of the dead time and lag, which the feed-forward is about to remove anyway, and a drive
+    step overshoots by about 24 %; with it, by under 1 % (``acc_sumo.figures.lower_loop``). On a
+    drive/brake switch the integrator and the derivative memory are reset: the integral is in
+    N*m or kPa and cannot be handed to the other actuator.
 
     The command for the inactive actuator is 0 (drive -> pressure 0, brake -> torque 0).
     """
@@ -66,6 +74,9 @@ class LowerController:
         self._actuator: Actuator | None = None
         self._integral = 0.0
         self._prev_error: float | None = None
+        self._transit: deque[float] = deque()
+        self._a_model: float | None = None
+        self._forces = _ScalarForces(vehicle)
         self.reset()
 
     @property
@@ -83,14 +94,40 @@ class LowerController:
         self._actuator = None
         self._integral = 0.0
         self._prev_error = None
+        self._transit = deque()
+        self._a_model = None
         self._last: ActuatorCommand | None = None
         self.invalid_steps = 0
+
+    @property
+    def model_acceleration_mps2(self) -> float | None:
+        """Acceleration the feed-forward should deliver by now through the modelled dead time and
+        lag (None before the first step): the transit condition of the anti-windup."""
+        return self._a_model
+
+    def _in_transit(self, a_des_mps2: float, a_mps2: float, actuator: Actuator) -> bool:
+        """Advance the actuator-path model one control period; True while the feed-forward is
+        still on its way (|a_des - a_model| > transit band).
+
+        The model starts at the measured acceleration (what the actuators deliver now), delays
+        a_des by the dead time (rounded to control periods) and lags it with the active actuator's
+        time constant, discretised exactly over the period."""
+        dt_s, act = self.timing.step_s, self.actuators
+        if self._a_model is None:
+            self._transit = deque([a_mps2] * round(act.dead_time_s / dt_s))
+            self._a_model = a_mps2
+        self._transit.append(a_des_mps2)
+        target = self._transit.popleft()
+        tau_s = act.motor_time_constant_s if actuator == "drive" else act.brake_time_constant_s
+        alpha = 1.0 if tau_s <= 0.0 else 1.0 - math.exp(-dt_s / tau_s)
+        self._a_model += alpha * (target - self._a_model)
+        return abs(a_des_mps2 - self._a_model) > self.params.transit_band_mps2
 
     def _switch(self, a_des_mps2: float, v_mps: float) -> Actuator:
         """Drive/brake switch with hysteresis around the coasting acceleration (Eq. 29); the
         integrator and derivative memory are reset on a switch."""
         c = self.params
-        a_r = float(dynamics.coasting_acceleration_mps2(self.vehicle, v_mps))
+        a_r = self._scalar_forces().coasting_acceleration_mps2(v_mps)
         previous = self._actuator
         if previous is None:
             actuator: Actuator = "drive" if a_des_mps2 >= a_r else "brake"
@@ -124,6 +161,7 @@ class LowerController:
         p, c = self.vehicle, self.params
         v = max(0.0, float(v_mps))
         actuator = self._switch(a_des_mps2, v)
+        in_transit = self._in_transit(float(a_des_mps2), float(a_mps2), actuator)
 
         # PID on the acceleration error, output in the active actuator's unit.
         error = float(a_des_mps2) - float(a_mps2)
@@ -131,12 +169,13 @@ class LowerController:
         self._prev_error = error
         integral_next = self._integral + error * dt_s
 
+        forces = self._scalar_forces()
         if actuator == "drive":
-            feedforward = float(dynamics.feedforward_torque_nm(p, a_des_mps2, v))
+            feedforward = forces.feedforward_torque_nm(a_des_mps2, v)
             upper = dynamics.motor_torque_limit_nm(p, self.actuators, v)
             sign = 1.0  # more torque when accelerating too little
         else:
-            feedforward = float(dynamics.feedforward_pressure_kpa(p, a_des_mps2, v))
+            feedforward = forces.feedforward_pressure_kpa(a_des_mps2, v)
             upper = self.actuators.brake_pressure_max_kpa
             sign = -1.0  # more pressure when decelerating too little
 
@@ -144,9 +183,11 @@ class LowerController:
             return feedforward + sign * (c.kp * error + c.ki * integral + c.kd * derivative)
 
         raw = command(integral_next)
-        # Conditional integration: freeze the integrator if integrating pushes deeper into a limit.
+        # Conditional integration: freeze the integrator if integrating pushes deeper into a limit
+        # or, with "conditional", while the feed-forward is still in transit.
         winding_up = (raw > upper and sign * error > 0.0) or (raw < 0.0 and sign * error < 0.0)
-        if c.anti_windup == "conditional" and winding_up:
+        freeze = c.anti_windup != "none" and winding_up
+        if freeze or (c.anti_windup == "conditional" and in_transit):
             raw = command(self._integral)
         else:
             self._integral = integral_next
@@ -158,10 +199,55 @@ class LowerController:
             self._last = ActuatorCommand(torque_nm=0.0, brake_pressure_kpa=value, actuator="brake")
         return self._last
 
+    def _scalar_forces(self) -> _ScalarForces:
+        """The inverse model in plain floats for :attr:`vehicle` (made anew if it was replaced)."""
+        if self._forces.vehicle is not self.vehicle:
+            self._forces = _ScalarForces(self.vehicle)
+        return self._forces
+
     def _hold(self) -> ActuatorCommand:
         """The last command, unchanged (no torque before the first one): a step whose host
         speed or acceleration reads NaN or infinity is bridged, not fed to the PID."""
         self.invalid_steps += 1
         return self._last or ActuatorCommand(
             torque_nm=0.0, brake_pressure_kpa=0.0, actuator="drive"
+        )
+
+
+class _ScalarForces:
+    """The inverse model of :mod:`~acc_sumo.vehicle.dynamics` (coasting acceleration, Eq. 29;
+    feed-forward torque and pressure, Eq. 27-28) for one vehicle and scalar inputs, in plain
+    floats with the same operations in the same order: equal to the bit (numpy on scalars cost
+    about half of the lower controller's step; tests/vehicle/test_lower_controller_speed.py
+    holds the two equal)."""
+
+    def __init__(self, vehicle: VehicleParams) -> None:
+        self.vehicle = vehicle
+        self._rolling_n = dynamics.rolling_resistance_n(vehicle)
+        self._grade_n = dynamics.grade_force_n(vehicle)
+        self._drag_n_per_mps2 = float(dynamics.aero_drag_n(vehicle, 1.0))
+        self._inertia_kg = vehicle.rotational_mass_factor * vehicle.mass_kg
+
+    def _resistance_n(self, v_mps: float) -> float:
+        return self._rolling_n + self._drag_n_per_mps2 * (v_mps * v_mps) + self._grade_n
+
+    def coasting_acceleration_mps2(self, v_mps: float) -> float:
+        """:func:`~acc_sumo.vehicle.dynamics.coasting_acceleration_mps2`."""
+        return float(-self._resistance_n(v_mps) / self._inertia_kg)
+
+    def feedforward_torque_nm(self, a_des_mps2: float, v_mps: float) -> float:
+        """:func:`~acc_sumo.vehicle.dynamics.feedforward_torque_nm`."""
+        p = self.vehicle
+        inertial_n = self._inertia_kg * a_des_mps2
+        return float(
+            p.wheel_radius_m
+            * (inertial_n + self._resistance_n(v_mps))
+            / (p.final_drive_ratio * p.drivetrain_efficiency)
+        )
+
+    def feedforward_pressure_kpa(self, a_des_mps2: float, v_mps: float) -> float:
+        """:func:`~acc_sumo.vehicle.dynamics.feedforward_pressure_kpa` (finite inputs)."""
+        inertial_n = self._inertia_kg * a_des_mps2
+        return float(
+            max(0.0, -inertial_n - self._resistance_n(v_mps)) / self.vehicle.brake_gain_n_per_kpa
         )

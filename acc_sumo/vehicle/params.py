@@ -15,8 +15,7 @@ from acc_sumo.checks import check_finite, require
 
 __all__ = ["ActuatorParams", "AntiWindup", "LowerControllerParams", "VehicleParams"]
 
-AntiWindup = Literal["conditional", "none"]
-
+AntiWindup = Literal["conditional", "limits", "none"]
 
 
 @dataclass(frozen=True)
@@ -55,9 +54,7 @@ class VehicleParams:
     def __post_init__(self) -> None:
         check_finite(self)
         require(self.mass_kg > 0.0, self, "mass_kg", "> 0")
-        require(
-            0.0 < self.drivetrain_efficiency <= 1.0, self, "drivetrain_efficiency", "in (0, 1]"
-        )
+        require(0.0 < self.drivetrain_efficiency <= 1.0, self, "drivetrain_efficiency", "in (0, 1]")
         require(self.final_drive_ratio > 0.0, self, "final_drive_ratio", "> 0")
         require(self.wheel_radius_m > 0.0, self, "wheel_radius_m", "> 0")
         require(self.frontal_area_m2 >= 0.0, self, "frontal_area_m2", ">= 0")
@@ -93,17 +90,20 @@ class ActuatorParams:
     +4.9 m/s^2 at 35 m/s needs about 58 kW at the motor shaft (1.54 kN at the wheel / eta);
     80 kW keeps the power limit from binding up to about 48 m/s at that acceleration. A 60 kW
     limit would bind within a few percent of the paper's Fig. 8 peak."""
-    motor_time_constant_s: float = 0.80
+    motor_time_constant_s: float = 0.60
     """First-order lag of the motor torque, tau_m (after the dead time).
 
     Chosen with the brake lag and the dead time so that the closed lower loop fits
-    K_L / (T_L s + 1), T_L = 0.53 s: with tau_m = 0.8 s the drive steps fit T = 0.53 s. The fitted
-    T is shorter than tau_m + dead time because the drive PID (5 N*m per m/s^2 against the
-    inverse model's 15 N*m per m/s^2) speeds the rise up; its integrator also makes the step
-    overshoot by about 20 % before settling at 1 (fitted K about 1.13). An electric motor alone
-    responds in tens of ms; tau_m stands for the whole torque path that the paper's K_L, T_L
-    identification lumps together. It also sets how fast drive torque is released on a switch to
-    the brake."""
+    K_L / (T_L s + 1), T_L = 0.53 s: with tau_m = 0.6 s drive steps of +0.5 to +2 m/s^2 from a
+    15 m/s cruise fit K = 1.00-1.01, T = 0.53-0.55 s, overshoot under 0.3 %. The fitted T is
+    shorter than tau_m + dead time because the drive PID's proportional part (5 N*m per m/s^2
+    against the inverse model's 15 N*m per m/s^2) speeds the rise up. Issue 14: before the
+    transit condition of the anti-windup (``LowerControllerParams.anti_windup``) the integrator
+    made drive steps overshoot by 24 % (K = 1.13), and tau_m = 0.8 s gave the same fitted T; with
+    the overshoot gone, tau_m = 0.8 s would fit T = 0.68-0.71 s (+30 %), so tau_m was refitted to
+    0.6 s. An electric motor alone responds in tens of ms; tau_m stands for the whole torque path
+    that the paper's K_L, T_L identification lumps together. It also sets how fast drive torque is
+    released on a switch to the brake."""
     brake_pressure_max_kpa: float = 1500.0
     """Maximum brake pressure: K_b P_max = 2.45 kN, about 1 g on the 250 kg car (-5.5 m/s^2 needs
     about 840 kPa)."""
@@ -113,7 +113,8 @@ class ActuatorParams:
     Shorter than tau_m because the PID in kPa is weak against the brake's feed-forward gain
     (5 kPa vs. m / K_b = 153 kPa per m/s^2): the brake loop is nearly open, so its response time
     is the actuators' own (brake build-up plus release of the drive torque). With tau_b = 0.3 s,
-    brake steps of -1 and -2 m/s^2 from a 15 m/s cruise fit T = 0.55 and 0.47 s."""
+    brake steps of -1 and -2 m/s^2 from a 15 m/s cruise fit T = 0.50 and 0.45 s (0.55 and 0.47 s
+    with tau_m = 0.8 s and the integrator of before issue 14)."""
     dead_time_s: float = 0.10
     """Pure transport delay of both commands (CAN bus, computation), a FIFO in the plant.
 
@@ -146,9 +147,30 @@ class LowerControllerParams:
     switch_band_mps2: float = 0.1
     """Delta a, half-width of the drive/brake hysteresis band around a_r (Eq. 29, SPEC 7)."""
     anti_windup: AntiWindup = "conditional"
-    """Anti-windup (open in the paper). "conditional": the integrator is frozen while the command
-    is clipped at an actuator limit and the error would drive it further into the limit
-    (conditional integration, no extra tuning constant). "none": plain integration, for tests."""
+    """Anti-windup (open in the paper; issue 14, item 4). Conditional integration: the integrator
+    is not advanced while
+
+    - the command is clipped at an actuator limit and the error would drive it further into the
+      limit (saturation windup), or
+    - the feed-forward is still in transit: the acceleration it should deliver by now, by the
+      controller's copy of the actuator model (dead time, then the active actuator's lag, from
+      ``ActuatorParams``), differs from a_des by more than ``transit_band_mps2``.
+
+    The second condition is the one that matters on a step: the command is never clipped by a
+    0.5-2 m/s^2 step, yet the error integrated during the 0.1 s dead time and the 0.8 s torque lag
+    (about 0.9 A (m/s^2) s, i.e. 13.5 N*m per m/s^2 of step against the feed-forward's 15) made
+    drive steps overshoot by 24 %. Back-calculation was measured too and rejected: its tracking
+    term is zero unless the command saturates, and tracking a dynamic actuator model instead
+    bleeds the integrator by the feed-forward's own transit (21 % overshoot, slow settling).
+
+    "limits": only the saturation condition (the behaviour before issue 14, kept for comparison,
+    ``acc_sumo.figures.lower_loop``). "none": plain integration, for tests."""
+    transit_band_mps2: float = 0.05
+    """Band of the transit condition of ``anti_windup="conditional"``: integrate only while
+    |a_des - a_model| <= this, a_model being the acceleration the feed-forward should deliver by
+    now through the modelled dead time and lag (open; half the switch band). A model mismatch (a
+    40 % heavier car) is still integrated out once the model says the command has arrived; a
+    band of 0.1 gives the same step responses within 1.5 %."""
     reset_integrator_on_switch: bool = True
     """Zero the integrator on a drive/brake switch (open in the paper). The two actuators have
     different units and the feed-forward carries the new actuator, so there is nothing meaningful
@@ -161,8 +183,9 @@ class LowerControllerParams:
         require(self.kd >= 0.0, self, "kd", ">= 0")
         require(self.switch_band_mps2 >= 0.0, self, "switch_band_mps2", ">= 0")
         require(
-            self.anti_windup in ("conditional", "none"),
+            self.anti_windup in ("conditional", "limits", "none"),
             self,
             "anti_windup",
-            "'conditional' or 'none'",
+            "'conditional', 'limits' or 'none'",
         )
+        require(self.transit_band_mps2 >= 0.0, self, "transit_band_mps2", ">= 0")

@@ -9,13 +9,17 @@ import numpy as np
 import pytest
 
 from acc_sumo.controller.fuzzy import (
+    FITTED_OUTPUT_SHAPE,
     INPUT_SETS,
     INPUTS,
     OUTPUT_SETS,
     OUTPUTS,
+    PRINTED_WEIGHTS,
     FuzzyParams,
     FuzzyWeightScheduler,
+    fit_output_shapes,
     membership,
+    printed_weight_errors,
     rule_table,
 )
 
@@ -226,10 +230,12 @@ def test_sets_are_evenly_spread_and_cover_the_universe():
         x = np.linspace(lo, hi, 1001)
         mu = membership(name, x, PARAMS)
         assert tuple(mu) == (INPUT_SETS if name in INPUTS else OUTPUT_SETS)
-        assert np.all(np.max(np.stack(list(mu.values())), axis=0) >= 0.45), name  # no gaps
+        if name in INPUTS:  # the inputs stay evenly spread: no gaps
+            assert np.all(np.max(np.stack(list(mu.values())), axis=0) >= 0.45), name
         outer = list(mu)
-        assert mu[outer[0]][0] == pytest.approx(PARAMS.sigmoid_edge_membership)
-        assert mu[outer[-1]][-1] == pytest.approx(PARAMS.sigmoid_edge_membership)
+        edge = PARAMS.sigmoid_shape(name)[1]
+        assert mu[outer[0]][0] == pytest.approx(edge)
+        assert mu[outer[-1]][-1] == pytest.approx(edge)
     dd_mu = membership("dd", np.array([-22.5, -15.0, 0.0, 15.0, 22.5]), PARAMS)
     assert dd_mu["SN"][0] == pytest.approx(0.5)
     assert dd_mu["SP"][-1] == pytest.approx(0.5)
@@ -255,3 +261,35 @@ def test_invalid_parameters_raise(change):
 def test_unknown_variable_raises():
     with pytest.raises(KeyError):
         membership("speed", 0.0)  # type: ignore[arg-type]
+
+
+# --- output shapes fitted to the paper's printed weights (issue 14) -------------------------
+
+
+def test_the_default_output_shapes_are_the_fit():
+    assert (PARAMS.output_sigmoid_crossover, PARAMS.output_sigmoid_edge_membership) == (
+        FITTED_OUTPUT_SHAPE
+    )
+    assert fit_output_shapes() == pytest.approx(FITTED_OUTPUT_SHAPE, abs=2e-3)
+
+
+def test_the_fit_meets_the_printed_q_d_where_evenly_spread_sets_miss_it():
+    even = FuzzyParams(output_sigmoid_crossover=None, output_sigmoid_edge_membership=None)
+    before = np.exp(printed_weight_errors(even)) * 0.22
+    after = np.exp(printed_weight_errors(PARAMS)) * 0.22
+    assert before.min() > 0.9  # Q_d 0.94-0.99 where the paper prints 0.22
+    saturated = [dd >= 30.0 for dd, _ in PRINTED_WEIGHTS[0].inputs]
+    np.testing.assert_allclose(after[saturated], 0.22, rtol=0.05)
+    assert after.max() < 0.5
+
+
+def test_the_fitted_shapes_keep_the_papers_weight_orderings():
+    scheduler = FuzzyWeightScheduler(PARAMS)
+    for dd, dv in PRINTED_WEIGHTS[0].inputs:  # Fig. 8(e): Q_a and Q_v above Q_d
+        w_d, w_v, w_a = scheduler.weights(dd, dv)
+        assert 5 * w_v > 5 * w_d and 5 * w_a > 5 * w_d
+    before = scheduler.weights(20.0, 0.0)  # Fig. 7(e): at the cut-in (too close, closing)
+    cut_in = scheduler.weights(-17.0, -8.8)
+    assert cut_in[0] > 2 * before[0]  # Q_d increases sharply
+    assert cut_in[1] >= before[1]  # Q_v increases (slightly)
+    assert cut_in[2] < before[2]  # Q_a decreases

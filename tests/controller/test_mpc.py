@@ -82,7 +82,7 @@ def direct_cost(problem, x, xi, a_f, weights):
     return (
         float(np.sum(y**2 * q))
         + PARAMS.jerk_weight * float(x[:n_c] @ x[:n_c])
-        + PARAMS.slack_weight * float(eps @ eps)
+        + 0.5 * PARAMS.slack_weight * float(eps @ eps)  # Eq. 24: H_eps = gamma
     )
 
 
@@ -97,7 +97,7 @@ def test_linear_in_weights_assembly_equals_a_direct_build(problem):
         b_d = problem.b_d
         p_direct = np.zeros((problem.n_x, problem.n_x))
         p_direct[:n_c, :n_c] = 2 * (b_d.T @ q_tilde @ b_d + PARAMS.jerk_weight * np.eye(n_c))
-        p_direct[n_c:, n_c:] = 2 * PARAMS.slack_weight * np.eye(problem.n_eps)
+        p_direct[n_c:, n_c:] = PARAMS.slack_weight * np.eye(problem.n_eps)
         q_direct = np.zeros(problem.n_x)
         q_direct[:n_c] = 2 * b_d.T @ q_tilde @ (problem.a_d @ xi + problem.g_d * a_f)
         np.testing.assert_allclose(data.P, p_direct, rtol=1e-12, atol=1e-12)
@@ -248,3 +248,38 @@ def test_params_are_validated():
         dataclasses.replace(PARAMS, control_steps=30)
     with pytest.raises(KeyError):
         MpcFollowLaw(PARAMS, constant((1.0, 1.0, 1.0)), backend="cplex")
+
+
+def test_relaxation_per_family_reaches_the_constraint_rows():
+    pairs = ((-1.0, 1.0), (-2.0, 0.5), (-0.5, 0.5), (-0.1, 0.2), (0.0, 3.0))
+    params = MpcParams(family_relaxation=pairs)
+    problem = MpcProblem(params)
+    n_c, m = problem.n_du, (len(problem.A) - problem.n_eps) // 2
+    family = problem.constraint_family
+    for row in range(2 * m):
+        f = family[row]
+        r_min, r_max = pairs[f]
+        expected = -(r_min if row < m else r_max)
+        slack_columns = problem.A[row, n_c:]
+        assert slack_columns[f] == expected
+        assert np.count_nonzero(slack_columns) == (expected != 0)
+    assert [params.relaxation_scale(f) for f in SLACK_FAMILIES] == [1.0, 2.0, 0.5, 0.2, 3.0]
+    assert MpcParams(relaxation=(-0.25, 0.25)).relaxation_of("du") == (-0.25, 0.25)
+
+
+def test_a_relaxed_bound_is_violated_by_r_times_the_slack():
+    """With r = 0.25 the plan's move exceeds the 0.06 limit by exactly 0.25 eps_du."""
+    params = MpcParams(relaxation=(-0.25, 0.25))
+    law = MpcFollowLaw(params, constant((5.0, 5.0, 5.0)))
+    state = follow_state(-15.0, -6.0)
+    law.step(state, 0.0)
+    eps = law.last.slacks["du"]
+    assert eps > 0  # a hard stop needs more than 0.06 per step
+    assert abs(law.last.du0) == pytest.approx(0.06 + 0.25 * eps, rel=1e-6)
+
+
+def test_family_relaxation_is_validated():
+    with pytest.raises(ValueError, match="one pair per family"):
+        MpcParams(family_relaxation=((-1.0, 1.0),))
+    with pytest.raises(ValueError, match="relaxation of dv"):
+        MpcParams(family_relaxation=((-1.0, 1.0), (0.5, 1.0), (-1, 1), (-1, 1), (-1, 1)))

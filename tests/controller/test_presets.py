@@ -61,4 +61,13 @@ def test_the_control_period_reaches_the_mpc_and_the_cruise_law():
 
 
 def test_preset_names_are_the_preset_table_keys():
-    assert PRESET_NAMES == tuple(PRESETS) == ("simulation", "experiment")
+    assert (
+        PRESET_NAMES
+        == tuple(PRESETS)
+        == (
+            "simulation",
+            "experiment",
+            "simulation-literal",
+            "experiment-literal",
+        )
+    )

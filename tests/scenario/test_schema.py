@@ -10,6 +10,7 @@ from typing import Any
 import jsonschema
 import pytest
 
+from acc_sumo.controller.presets import PRESET_NAMES
 from acc_sumo.scenario.schema import SCHEMA_DIALECT, write_schemas
 
 REPO = Path(__file__).resolve().parents[2]
@@ -90,7 +91,7 @@ def test_the_schema_carries_units_ranges_and_descriptions(schemas) -> None:
     ego = scenario["$defs"]["EgoSpec"]["properties"]
     assert ego["speed_mps"]["maximum"] == 70.0
     assert ego["speed_mps"]["description"].startswith("Initial speed")
-    assert scenario["properties"]["preset"]["enum"] == ["simulation", "experiment"]
+    assert scenario["properties"]["preset"]["enum"] == list(PRESET_NAMES)
     assert "source" not in scenario["properties"]  # set by the loader, not a key of the file
     radar = scenario["$defs"]["RadarSettings"]["properties"]
     assert radar["slots"] == {**radar["slots"], "default": 64, "maximum": 256}

@@ -19,6 +19,7 @@ from acc_sumo.studies.paper import (
     PAPER_FIG7,
     PAPER_FIG8,
     PAPER_TABLE3,
+    TABLE3,
     PaperRuns,
     claims,
     shown,
@@ -31,6 +32,7 @@ FIGURES = [
     "fig4_surfaces.png",
     "fig10_11_fusion.png",
     "fig12_weights.png",
+    "lower_step_response.png",
     "paper_fig7/comparison.png",
     "paper_fig8/comparison.png",
     "paper_table3/comparison.png",
@@ -38,7 +40,7 @@ FIGURES = [
 CASE_TABLES = {
     "paper_fig7": ("Fig. 7", PAPER_FIG7),
     "paper_fig8": ("Fig. 8", PAPER_FIG8),
-    "paper_table3": ("Table 3", PAPER_TABLE3),
+    "paper_table3": ("Table 3", TABLE3.paper),
 }
 """Each comparison's folder: its heading in the report, and the paper's numbers set beside
 ours there."""
@@ -124,18 +126,35 @@ def test_each_comparison_table_has_a_row_per_metric_and_a_column_per_controller(
 
 def test_claims_table_has_a_row_per_claim(report_tables, paper_dir):
     header, rows = table_under(report_tables, "The paper's claims")
-    assert header == ["case", "claim", "reproduced", "the paper's numbers", "our numbers"]
+    assert header == [
+        "case",
+        "claim",
+        "reproduced",
+        "margin",
+        "seeds holding",
+        "with r = -/+1",
+        "the paper's numbers",
+        "our numbers",
+    ]
     assert [row[:2] for row in rows] == [[claim.case, claim.text] for claim in CLAIMS]
     assert all(row[2] in ("yes", "**no**") for row in rows)
     gaps = {c: read_json(paper_dir / "paper_fig7" / c / "metrics.json") for c in CONTROLLERS}
     first = rows[0]  # Fig. 7: dynamic MPC keeps the largest minimum gap
-    assert first[3] == "min gap: lqr 8.2, constant 8.4, dynamic 10.4 m"
+    assert first[6] == "min gap: lqr 8.2, constant 8.4, dynamic 10.4 m"
     assert (
-        first[4]
+        first[7]
         == "min gap: " + ", ".join(f"{c} {shown(gaps[c]['min_gap_m'])}" for c in CONTROLLERS) + " m"
     )
     holds = max(gaps, key=lambda c: gaps[c]["min_gap_m"]) == "dynamic"
     assert first[2] == ("yes" if holds else "**no**")
+    margin = gaps["dynamic"]["min_gap_m"] - max(gaps[c]["min_gap_m"] for c in ("lqr", "constant"))
+    assert first[3].startswith(f"{margin:+.3g} m (")  # the margin, positive when it holds
+    assert first[4] == "-"  # ideal sensing: no seeds to count
+    for row, claim in zip(rows, CLAIMS, strict=True):
+        if claim.runs in ("table3", "fig12", "fusion"):
+            assert re.fullmatch(r"\d+ of 10", row[4]), row
+            if row[2] == "yes":
+                assert not row[4].startswith("0 of"), row  # seed 1 holds
     report = (paper_dir / "REPORT.md").read_text()
     reproduced = sum(row[2] == "yes" for row in rows)
     assert f"{reproduced} of {len(CLAIMS)} claims reproduced" in report
@@ -146,7 +165,8 @@ def test_case_tables_set_our_numbers_beside_the_papers(report_tables, paper_dir,
     heading, paper = CASE_TABLES[stem]
     header, rows = table_under(report_tables, heading)
     assert header == ["metric"] + [f"{who} {c}" for c in CONTROLLERS for who in ("paper", "ours")]
-    keys = list(PAPER_TABLE3_KEYS) if stem == "paper_table3" else list(paper)
+    measured = ["max_abs_jerk_meas_mps3", "average_abs_jerk_meas_mps3"]  # the IMU's jerk
+    keys = [*PAPER_TABLE3_KEYS, *measured] if stem == "paper_table3" else list(paper)
     assert [row[0].strip("`") for row in rows] == keys
     ours = {c: read_json(paper_dir / stem / c / "metrics.json") for c in CONTROLLERS}
     for row in rows:

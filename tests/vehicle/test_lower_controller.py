@@ -123,14 +123,19 @@ def test_feedforward_only_when_error_is_zero() -> None:
     assert cmd.torque_nm == 0.0
 
 
+LIMITS_ONLY = LowerControllerParams(anti_windup="limits")
+"""The PID without the transit condition: its arithmetic on a single step (the transit condition
+would hold the integrator on a first step whose a_des differs from the measured a_h)."""
+
+
 def test_pid_acts_in_actuator_units_with_the_right_sign() -> None:
     v, kp, ki = 18.0, 5.0, 15.0
     # Driving, accelerating 0.2 m/s^2 too little: T = T_ff + Kp e + Ki e dt.
-    cmd = LowerController().step(1.0, v, 0.8)
+    cmd = LowerController(params=LIMITS_ONLY).step(1.0, v, 0.8)
     expected = dyn.feedforward_torque_nm(P, 1.0, v) + kp * 0.2 + ki * 0.2 * DT_S
     assert cmd.torque_nm == pytest.approx(expected, rel=1e-12)
     # Braking, decelerating 0.2 m/s^2 too little (e = -0.2): more pressure.
-    cmd = LowerController().step(-2.0, v, -1.8)
+    cmd = LowerController(params=LIMITS_ONLY).step(-2.0, v, -1.8)
     expected = dyn.feedforward_pressure_kpa(P, -2.0, v) + kp * 0.2 + ki * 0.2 * DT_S
     assert cmd.brake_pressure_kpa == pytest.approx(expected, rel=1e-12)
 
@@ -161,14 +166,15 @@ def test_conditional_integration_prevents_windup(a_des_mps2: float) -> None:
 def test_integrator_is_reset_on_actuator_switch() -> None:
     v = 20.0
     a_r = float(dyn.coasting_acceleration_mps2(P, v))
-    ctrl = LowerController()
+    ctrl = LowerController(params=LIMITS_ONLY)
     for _ in range(10):
         ctrl.step(1.0, v, 0.8)  # drive, error +0.2 accumulates
     assert ctrl.integral > 0.0
     ctrl.step(a_r - 0.5, v, a_r - 0.5)  # switch to brake with zero error
     assert ctrl.actuator == "brake"
     assert ctrl.integral == 0.0
-    keep = LowerController(params=LowerControllerParams(reset_integrator_on_switch=False))
+    keep_params = LowerControllerParams(anti_windup="limits", reset_integrator_on_switch=False)
+    keep = LowerController(params=keep_params)
     for _ in range(10):
         keep.step(1.0, v, 0.8)
     before = keep.integral
@@ -201,6 +207,97 @@ def test_model_mismatch_is_integrated_out_when_driving() -> None:
 def test_integrator_steps_with_the_timings_control_period():
     """The PID's dt is the control period the controller was built with (one Timing)."""
     v, kp, ki = 15.0, LowerControllerParams().kp, LowerControllerParams().ki
-    slow = LowerController(timing=Timing(step_s=0.1)).step(1.0, v, 0.8)
+    slow = LowerController(params=LIMITS_ONLY, timing=Timing(step_s=0.1)).step(1.0, v, 0.8)
     expected = dyn.feedforward_torque_nm(P, 1.0, v) + kp * 0.2 + ki * 0.2 * 0.1
     assert slow.torque_nm == pytest.approx(expected)
+
+
+# --- overshoot and the transit condition of the anti-windup (issue 14, item 4) -------------------
+
+BEFORE_ISSUE_14 = (
+    LowerControllerParams(anti_windup="limits"),
+    dataclasses.replace(ACT, motor_time_constant_s=0.8),
+)
+"""The lower loop before issue 14: integrator frozen at the actuator limits only, tau_m = 0.8 s."""
+SWITCHES = {
+    "drive+1->brake-2": (lambda t, _v: 1.0 if t < 5.0 else -2.0, 15.0, 10.0, 5.0),
+    "brake-2->drive+1": (lambda t, _v: -2.0 if t < 3.0 else 1.0, 20.0, 8.0, 3.0),
+}
+
+
+def step_overshoot(t: np.ndarray, a: np.ndarray, before: float, after: float, at_s: float) -> float:
+    """How far a goes beyond ``after`` (in the step's direction) once a_des has stepped from
+    ``before`` to ``after`` at ``at_s``, as a fraction of the step."""
+    direction = math.copysign(1.0, after - before)
+    return max(0.0, float(np.max(direction * (a[t > at_s] - after)))) / abs(after - before)
+
+
+def closed_loop_with(config, a_des, v0_mps: float, t_s: float):
+    """``closed_loop`` with a lower-controller and actuator configuration (plant and controller
+    share the actuator parameters)."""
+    lower, actuators = config
+    plant = ElectricVehiclePlant(actuators=actuators)
+    ctrl = LowerController(params=lower, actuators=actuators, timing=Timing(DT_S))
+    s = plant.reset(0.0, v0_mps)
+    t, a = [], []
+    for k in range(round(t_s / DT_S)):
+        s = plant.step(ctrl.step(a_des(k * DT_S, s.v_mps), s.v_mps, s.a_mps2), DT_S)
+        t.append((k + 1) * DT_S)
+        a.append(s.a_mps2)
+    return np.array(t), np.array(a)
+
+
+@pytest.mark.parametrize("amplitude_mps2", [0.5, 1.0, 2.0, -1.0, -2.0])
+def test_steps_do_not_overshoot(amplitude_mps2: float) -> None:
+    """Steps from a 15 m/s cruise: under 1 % overshoot (the feed-forward is right, so nothing
+    should be integrated while it is on its way through the dead time and lag)."""
+    t, a, _v, _act = closed_loop(lambda _t, _v: amplitude_mps2, 15.0, 5.0)
+    share = step_overshoot(t, a, 0.0, amplitude_mps2, 0.0)
+    assert share < 0.01, f"{100 * share:.1f} % overshoot"
+
+
+@pytest.mark.parametrize("amplitude_mps2", [0.5, 1.0, 2.0])
+def test_drive_steps_overshot_before_issue_14(amplitude_mps2: float) -> None:
+    """The overshoot test can fail: the loop as it was (integrator frozen only at the limits)
+    overshoots drive steps by more than 20 % (it was about 24 %)."""
+    t, a = closed_loop_with(BEFORE_ISSUE_14, lambda _t, _v: amplitude_mps2, 15.0, 5.0)
+    assert step_overshoot(t, a, 0.0, amplitude_mps2, 0.0) > 0.20
+
+
+@pytest.mark.parametrize("case", list(SWITCHES))
+def test_drive_brake_switches_do_not_overshoot(case: str) -> None:
+    """Across a drive/brake switch the new actuator's step is under 1 % overshoot; before
+    issue 14 the brake -> drive switch overshot by about 20 % of the 3 m/s^2 step."""
+    a_des, v0, t_s, at_s = SWITCHES[case]
+    before, after = a_des(0.0, v0), a_des(t_s, v0)
+    t, a, _v, _act = closed_loop(a_des, v0, t_s)
+    assert step_overshoot(t, a, before, after, at_s) < 0.01
+    t, a = closed_loop_with(BEFORE_ISSUE_14, a_des, v0, t_s)
+    assert step_overshoot(t, a, before, after, at_s) > (0.10 if after > 0 else 0.02)
+
+
+def test_integrator_waits_for_the_feedforward_then_integrates() -> None:
+    """While the modelled actuator path has not delivered a_des the integrator holds; once it has,
+    a persistent error (here a_h stuck 0.2 below a_des) is integrated."""
+    ctrl = LowerController()
+    ctrl.step(1.0, 15.0, 0.0)
+    assert ctrl.integral == 0.0 and ctrl.model_acceleration_mps2 == pytest.approx(0.0)
+    for _ in range(round(0.5 / DT_S)):
+        ctrl.step(1.0, 15.0, 0.8)
+    assert ctrl.integral == 0.0, "integrated during the dead time and lag"
+    for _ in range(round(4.0 / DT_S)):
+        ctrl.step(1.0, 15.0, 0.8)
+    assert ctrl.model_acceleration_mps2 == pytest.approx(1.0, abs=0.05)
+    assert ctrl.integral > 0.2 * 1.0, "never integrated after the feed-forward arrived"
+
+
+def test_transit_condition_can_be_switched_off() -> None:
+    ctrl = LowerController(params=LIMITS_ONLY)
+    for _ in range(10):
+        ctrl.step(1.0, 15.0, 0.0)
+    assert ctrl.integral == pytest.approx(10 * 1.0 * DT_S)
+
+
+def test_transit_band_must_be_non_negative() -> None:
+    with pytest.raises(ValueError, match="transit_band_mps2"):
+        LowerControllerParams(transit_band_mps2=-0.1)

@@ -1,0 +1,449 @@
+"""``acc-sumo calibrate``: the relaxation coefficients of Eq. (22), calibrated once.
+
+The paper leaves the relaxation coefficients ``r`` of its soft constraints open (Eq. 22) and
+prints the slack weight ``gamma = 20``. A bound relaxed by ``|r| eps`` costs
+``gamma / (2 r^2)`` per squared unit of violation (the ``1/2 gamma eps^2`` of Eq. 24,
+:mod:`acc_sumo.controller.mpc`), so ``r`` sets how soft the limits are. This study runs the
+paper's MPC cases over a grid of one global ``r`` (``(r_min, r_max) = (-r, +r)`` for all five
+families: no principled per-family grouping exists, see :mod:`acc_sumo.controller.mpc`) and
+scores each value against every MPC number the paper prints:
+
+    score = mean over the terms of |ln(ours / paper)|
+
+over the 16 constant- and dynamic-MPC numbers of :data:`TERMS`: Fig. 7 max deceleration and
+min gap, Fig. 8 max speed (the text prints 35.1 and 38.0 m/s for "the other two" without
+saying which is the constant MPC's: the one that fits better is taken), max acceleration and
+max deceleration, Table 3 max jerk, mean jerk and min gap. Fig. 7 and 8 run with ideal sensing
+(the paper's Simulink study), Table 3 with the fused sensors, seed 1. A term whose ratio is not
+positive and finite (opposite sign, zero) is infinite. The Table 3 jerk terms use the jerk of
+the measured acceleration (``*_jerk_meas_mps3``, the paper's own measure) when the runs report
+it, else the plant's jerk; the table says which.
+
+The chosen value is the grid point of lowest score among those that keep the paper's claims
+that SPEC section 12 expects to reproduce (:func:`keeps_claims`): every Fig. 7 and Fig. 8 claim
+of the report (:data:`acc_sumo.studies.paper.CLAIMS`), and the Table 3 max-jerk claim in at
+least 70 % of the seeds (:data:`TABLE3_JERK_SHARE`); else the lowest score overall (then the
+command says so). Claims first, then magnitudes: a value of r that matches the printed numbers
+better but reverses a claim the paper's figure is about is not a reproduction. It is printed,
+not written into the code: the one place it lives is
+``acc_sumo.controller.presets.CALIBRATED_RELAXATION``, set by hand with this command's
+provenance. Each grid point also counts the seeds (1..N) whose Table 3 run keeps the paper's
+max-jerk ordering (dynamic MPC lowest), and the same for the mean jerk.
+
+Outputs under ``out``: ``calibration.csv``, ``calibration.parquet`` and ``calibration.md`` (one
+row per ``r``), ``chosen.json``, ``score_vs_r.png``, ``metrics_vs_r.png`` and every run's row
+(``batch/results.parquet``, remade by every call). The runs go through the batch process pool
+(:mod:`acc_sumo.studies.batch`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import hashlib
+import json
+import math
+import shutil
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from acc_sumo.controller.presets import CALIBRATED_RELAXATION, paper_mpc
+from acc_sumo.scenario.load import parse_scenario, read_toml
+from acc_sumo.studies.batch import BatchError, run_batch
+from acc_sumo.studies.paper import (
+    CLAIMS,
+    CONTROLLERS,
+    FIG7,
+    FIG8,
+    FIG8_MAX_SPEEDS_MPS,
+    MPC_CONTROLLERS,
+    PAPER_FIG7,
+    PAPER_FIG8,
+    PAPER_TABLE3,
+    TABLE3,
+    ComparisonCase,
+    judge,
+    scenario_dir,
+)
+from acc_sumo.studies.progress import Progress
+from acc_sumo.studies.sweep import RunSpec
+
+DEFAULT_GRID: tuple[float, ...] = (
+    1.0,
+    0.7,
+    0.5,
+    0.4,
+    0.35,
+    0.3,
+    0.27,
+    0.25,
+    0.22,
+    0.2,
+    0.18,
+    0.16,
+    0.14,
+    0.12,
+    0.1,
+    0.07,
+)
+"""Values of ``r`` tried by default (the literal 1 down to where the limits become stiff)."""
+TABLE3_JERK_SHARE = 0.7
+"""Share of the Table 3 seeds that must keep the max-jerk claim (issue 14's acceptance
+threshold, 7 of 10)."""
+CHOICE_RULE = (
+    "lowest score keeping every Fig. 7/8 claim and the Table 3 max-jerk claim in >= 70 % of "
+    "the seeds"
+)
+"""The selection rule in words (:func:`choose`)."""
+DEFAULT_SEEDS = 10
+"""Seeds of the Table 3 runs (fused sensors: the noise differs per seed); seed 1 is scored."""
+SCORED_SEED = 1
+"""The Table 3 seed whose numbers enter the score (the scenario file's own seed)."""
+CASES: tuple[ComparisonCase, ...] = (FIG7, FIG8, TABLE3)
+"""The paper cases run at each ``r``."""
+MEASURED_JERK = {
+    "max_abs_jerk_mps3": "max_abs_jerk_meas_mps3",
+    "average_abs_jerk_mps3": "average_abs_jerk_meas_mps3",
+}
+"""Table 3's jerk as the paper measured it (from the vehicle's measured acceleration), used
+instead of the plant's jerk when the runs report it."""
+
+
+@dataclass(frozen=True)
+class Term:
+    """One printed number of the score: case, metric, controller and the paper's value(s)."""
+
+    case: str
+    """:class:`~acc_sumo.studies.paper.ComparisonCase` key (``fig7``, ``fig8``, ``table3``)."""
+    metric: str
+    """Metric key of the runs."""
+    controller: str
+    """``constant`` or ``dynamic``."""
+    paper: tuple[float, ...]
+    """The printed value, or the printed alternatives (the one that fits better counts)."""
+    where: str
+    """Where the paper prints it."""
+
+    @property
+    def column(self) -> str:
+        """Column of the calibration table: ``fig7.min_gap_m.dynamic``."""
+        return f"{self.case}.{self.metric}.{self.controller}"
+
+
+def _terms() -> tuple[Term, ...]:
+    """The 16 terms, each value taken from the paper study's data (one source)."""
+    rows = [
+        ("fig7", PAPER_FIG7, "max_decel_mps2", "Sec. 5.1 text on Fig. 7(b)"),
+        ("fig7", PAPER_FIG7, "min_gap_m", "Sec. 5.1 text on Fig. 7(c)"),
+        ("fig8", PAPER_FIG8, "max_speed_mps", "Sec. 5.2 text on Fig. 8(a)"),
+        ("fig8", PAPER_FIG8, "max_accel_mps2", "Sec. 5.2 text on Fig. 8(b)"),
+        ("fig8", PAPER_FIG8, "max_decel_mps2", "Sec. 5.2 text on Fig. 8(b)"),
+        ("table3", PAPER_TABLE3, "max_abs_jerk_mps3", "Table 3"),
+        ("table3", PAPER_TABLE3, "average_abs_jerk_mps3", "Table 3"),
+        ("table3", PAPER_TABLE3, "min_gap_m", "Table 3"),
+    ]
+    terms = []
+    for case, table, metric, where in rows:
+        for controller in MPC_CONTROLLERS:
+            value = table[metric][controller]
+            printed = FIG8_MAX_SPEEDS_MPS if isinstance(value, str) else (float(value),)
+            terms.append(Term(case, metric, controller, tuple(printed), where))
+    return tuple(terms)
+
+
+TERMS: tuple[Term, ...] = _terms()
+"""The score's terms, in the issue's order."""
+
+
+def term_error(ours: float | None, paper: Sequence[float]) -> float:
+    """``min over the printed alternatives of |ln(ours / paper)|``; infinite when no ratio is
+    positive and finite (no value, a zero, the opposite sign)."""
+    if ours is None or not math.isfinite(ours):
+        return math.inf
+    errors = [abs(math.log(ours / p)) for p in paper if p != 0 and ours / p > 0]
+    return min(errors, default=math.inf)
+
+
+def score(values: Mapping[str, float | None], terms: Sequence[Term] = TERMS) -> float:
+    """Mean :func:`term_error` over ``terms``, ``values`` keyed by :attr:`Term.column`."""
+    if not terms:
+        raise ValueError("the score needs at least one term")
+    return sum(term_error(values.get(t.column), t.paper) for t in terms) / len(terms)
+
+
+def metric_value(metrics: Mapping, case: str, metric: str) -> tuple[str, float | None]:
+    """The metric a term reads from a run's metrics: Table 3 jerk as measured when reported."""
+    if case == "table3" and metric in MEASURED_JERK:
+        measured = MEASURED_JERK[metric]
+        if metrics.get(measured) is not None:
+            return measured, float(metrics[measured])
+    value = metrics.get(metric)
+    return metric, None if value is None else float(value)
+
+
+def check_grid(grid: Sequence[float], seeds: int) -> None:
+    """Raise :class:`ValueError` for an unusable grid or seed count (the CLI: exit 2)."""
+    if not grid:
+        raise ValueError("--grid needs at least one value of r")
+    bad = [r for r in grid if not (math.isfinite(r) and r > 0)]
+    if bad:
+        raise ValueError(f"--grid values of r must be positive and finite, got {bad}")
+    if len(set(grid)) != len(grid):
+        raise ValueError(f"--grid has repeated values: {list(grid)}")
+    if seeds < 1:
+        raise ValueError(f"--seeds must be at least 1, got {seeds}")
+
+
+# --------------------------------------------------------------------------------------------
+# The runs.
+
+
+def _spec(case: ComparisonCase, data: dict, path: Path, controller: str, r, seed: int) -> RunSpec:
+    """One run: ``case``'s scenario at ``seed``, with relaxation ``-/+r`` (``None``: LQR)."""
+    data = {**data, "seed": seed}
+    mpc = None if r is None else paper_mpc(r)
+    ident = [data, controller, case.sensors, None, None if mpc is None else dataclasses.asdict(mpc)]
+    text = json.dumps(ident, sort_keys=True, separators=(",", ":"), default=str)
+    return RunSpec(
+        key=hashlib.sha256(text.encode("utf-8")).hexdigest()[:16],
+        scenario_data=data,
+        scenario_path=str(path),
+        controller=controller,
+        sensors=case.sensors,
+        timeout_s=None,
+        params={"case": case.key, "r": r, "seed": seed},
+        mpc=mpc,
+    )
+
+
+def plan(grid: Sequence[float], seeds: int, scenarios: Path | None = None) -> list[RunSpec]:
+    """Every run of the study: per case the LQR once (it has no soft limits) and both MPCs at
+    each ``r``; Fig. 7/8 at their file's seed, Table 3 at seeds ``1..seeds``."""
+    folder = scenario_dir(scenarios)
+    specs: list[RunSpec] = []
+    for case in CASES:
+        path = folder / case.scenario
+        data = read_toml(path, "scenario")
+        parse_scenario(data, path)  # a bad file is reported before any run
+        case_seeds = range(1, seeds + 1) if case is TABLE3 else [int(data.get("seed", 1))]
+        for seed in case_seeds:
+            specs.append(_spec(case, data, path, "lqr", None, seed))
+            for r in grid:
+                specs += [_spec(case, data, path, c, r, seed) for c in MPC_CONTROLLERS]
+    return specs
+
+
+def _numbers(rows: pd.DataFrame, case: str, r: float, seed: int | None) -> dict[str, dict]:
+    """``controller -> metrics`` of ``case`` at ``r`` (the LQR's whatever ``r``) and ``seed``
+    (``None``: the case's only seed)."""
+    mine = rows[rows["param.case"] == case]
+    if seed is not None:
+        mine = mine[mine["param.seed"] == seed]
+    found: dict[str, dict] = {}
+    for row in mine.to_dict("records"):
+        if row["controller"] == "lqr" or math.isclose(row["param.r"], r):
+            found[row["controller"]] = row
+    return found
+
+
+def _holds(case: str, numbers: Mapping[str, Mapping]) -> dict[str, bool]:
+    """Each claim of :data:`CLAIMS` on ``case``, judged on ``numbers``: text -> holds."""
+    return {
+        claim.text: judge(claim, {case: numbers}).holds for claim in CLAIMS if claim.runs == case
+    }
+
+
+def _jerk_order(numbers: Mapping[str, Mapping], metric: str) -> bool:
+    """Whether the dynamic MPC has the lowest Table 3 ``metric`` (measured jerk if reported)."""
+    values = {c: metric_value(numbers.get(c, {}), "table3", metric)[1] for c in CONTROLLERS}
+    if any(v is None for v in values.values()):
+        return False
+    return all(values["dynamic"] < values[c] for c in CONTROLLERS if c != "dynamic")
+
+
+def grid_row(rows: pd.DataFrame, r: float, seeds: int) -> dict:
+    """One row of the calibration table: ``r``, the score, each term's value and the claims."""
+    numbers = {
+        case.key: _numbers(rows, case.key, r, SCORED_SEED if case is TABLE3 else None)
+        for case in CASES
+    }
+    row: dict = {"r": r, "slack_cost_per_unit2": paper_mpc(r).slack_weight / (2 * r * r)}
+    jerk_source = "-"
+    for term in TERMS:
+        used, value = metric_value(numbers[term.case].get(term.controller, {}), *term_key(term))
+        row[term.column] = value
+        if term.metric in MEASURED_JERK:
+            jerk_source = used
+    row["score"] = score(row)
+    row["table3_jerk_metric"] = jerk_source
+    for case in (FIG7, FIG8):
+        held = _holds(case.key, numbers[case.key])
+        row[f"{case.key}_claims_held"] = sum(held.values())
+        row[f"{case.key}_claims"] = len(held)
+    row["fig7_fig8_hold"] = all(
+        row[f"{c.key}_claims_held"] == row[f"{c.key}_claims"] for c in (FIG7, FIG8)
+    )
+    for metric, label in (("max_abs_jerk_mps3", "max"), ("average_abs_jerk_mps3", "mean")):
+        row[f"table3_{label}_jerk_seeds_held"] = sum(
+            _jerk_order(_numbers(rows, "table3", r, seed), metric) for seed in range(1, seeds + 1)
+        )
+    row["table3_seeds"] = seeds
+    return row
+
+
+def term_key(term: Term) -> tuple[str, str]:
+    """``(case, metric)`` of a term, as :func:`metric_value` takes them."""
+    return term.case, term.metric
+
+
+def calibration_table(results: pd.DataFrame, grid: Sequence[float], seeds: int) -> pd.DataFrame:
+    """One :func:`grid_row` per ``r`` of ``grid`` (largest first) from the batch's rows."""
+    ok = results[results["status"] == "ok"]
+    failed = results[results["status"] != "ok"]
+    if len(failed):
+        first = failed.iloc[0]
+        raise BatchError(
+            f"{len(failed)} calibration runs failed, e.g. {first['key']}: {first['error']}"
+        )
+    return pd.DataFrame([grid_row(ok, r, seeds) for r in sorted(grid, reverse=True)])
+
+
+def keeps_claims(table: pd.DataFrame) -> pd.Series:
+    """Per row: every Fig. 7 and Fig. 8 claim holds, and the Table 3 max-jerk claim in at
+    least :data:`TABLE3_JERK_SHARE` of the seeds (the claims SPEC section 12 expects to
+    reproduce; Table 3's mean jerk and min gap did not on an ideal plant and are not
+    required)."""
+    share = table["table3_max_jerk_seeds_held"] / table["table3_seeds"]
+    return table["fig7_fig8_hold"] & (share >= TABLE3_JERK_SHARE - 1e-9)
+
+
+def choose(table: pd.DataFrame) -> tuple[pd.Series, bool]:
+    """The row of lowest score among those that keep the claims (:func:`keeps_claims`,
+    ``True``), else the row of lowest score (``False``)."""
+    holding = table[keeps_claims(table)]
+    if len(holding):
+        return holding.loc[holding["score"].idxmin()], True
+    return table.loc[table["score"].idxmin()], False
+
+
+# --------------------------------------------------------------------------------------------
+# Outputs.
+
+
+def _cell(value) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return f"{value:.3g}" if isinstance(value, float) else str(value)
+
+
+def _pairs() -> list[tuple[str, Term, Term]]:
+    """``(label, constant term, dynamic term)`` per printed metric, in the issue's order."""
+    by_column = {t.column: t for t in TERMS}
+    out = []
+    for t in TERMS[::2]:
+        label = f"{t.case.replace('fig', 'Fig. ').replace('table3', 'T3')} {t.metric}"
+        dynamic = by_column[f"{t.case}.{t.metric}.dynamic"]
+        out.append((label, t, dynamic))
+    return out
+
+
+def markdown(table: pd.DataFrame, chosen: pd.Series, constrained: bool) -> str:
+    """``calibration.md``: the paper's row, one row per ``r``, and the choice."""
+    pairs = _pairs()
+    seeds = int(table["table3_seeds"].iloc[0])
+    head = ["r", "gamma/(2r^2)", "score", "Fig. 7/8 claims"]
+    head += [label for label, _, _ in pairs] + [f"T3 jerk order (of {seeds} seeds) max / mean"]
+    paper = (
+        ["paper", "", "", ""]
+        + [" / ".join("/".join(f"{p:g}" for p in t.paper) for t in (c, d)) for _, c, d in pairs]
+        + [""]
+    )
+    lines = [
+        "| " + " | ".join(head) + " |",
+        "|---" * len(head) + "|",
+        "| " + " | ".join(paper) + " |",
+    ]
+    for row in table.to_dict("records"):
+        claims = (
+            f"{row['fig7_claims_held']}/{row['fig7_claims']}, "
+            f"{row['fig8_claims_held']}/{row['fig8_claims']}"
+        )
+        cells = [f"{row['r']:g}", f"{row['slack_cost_per_unit2']:.4g}", _cell(row["score"]), claims]
+        cells += [f"{_cell(row[c.column])} / {_cell(row[d.column])}" for _, c, d in pairs]
+        cells.append(f"{row['table3_max_jerk_seeds_held']} / {row['table3_mean_jerk_seeds_held']}")
+        lines.append("| " + " | ".join(cells) + " |")
+    rule = CHOICE_RULE if constrained else f"lowest score (no grid point: {CHOICE_RULE})"
+    return "\n".join(
+        [
+            "# Calibration of the relaxation coefficients r (Eq. 22)",
+            "",
+            f"Generated by `acc-sumo calibrate` on {_dt.date.today().isoformat()}. Score = mean "
+            "|ln(ours/paper)| over the 16 constant/dynamic MPC numbers the paper prints "
+            "(`acc_sumo.studies.calibrate.TERMS`); cells are constant / dynamic. Fig. 7/8 with "
+            f"ideal sensing, Table 3 with the fused sensors, seed {SCORED_SEED}; Table 3 jerk "
+            f"metric: `{table['table3_jerk_metric'].iloc[0]}`. Slack cost per squared unit of "
+            "violation: gamma/(2 r^2) (Eq. 24, H_eps = gamma).",
+            "",
+            *lines,
+            "",
+            f"Chosen ({rule}): **r = {chosen['r']:g}**, score {chosen['score']:.3f}; "
+            f"the paper presets' value is `CALIBRATED_RELAXATION` in "
+            f"`acc_sumo/controller/presets.py` (now {CALIBRATED_RELAXATION:g}).",
+            "",
+        ]
+    )
+
+
+def write_outputs(out: Path, table: pd.DataFrame) -> tuple[pd.Series, bool]:
+    """The table (CSV, Parquet, Markdown), ``chosen.json`` and the figures under ``out``."""
+    from acc_sumo.figures.calibration import plot_metrics_vs_r, plot_score_vs_r
+
+    chosen, constrained = choose(table)
+    table.to_csv(out / "calibration.csv", index=False)
+    table.to_parquet(out / "calibration.parquet", index=False)
+    (out / "calibration.md").write_text(markdown(table, chosen, constrained))
+    summary = {
+        "r": float(chosen["r"]),
+        "score": float(chosen["score"]),
+        "rule": CHOICE_RULE if constrained else "lowest score",
+        "fig7_fig8_claims_hold": bool(chosen["fig7_fig8_hold"]),
+        "table3_max_jerk_seeds_held": int(chosen["table3_max_jerk_seeds_held"]),
+        "table3_seeds": int(chosen["table3_seeds"]),
+        "grid": [float(r) for r in table["r"]],
+        "date": _dt.date.today().isoformat(),
+    }
+    (out / "chosen.json").write_text(json.dumps(summary, indent=2) + "\n")
+    panels = [(label, [c.column, d.column], [c.paper, d.paper]) for label, c, d in _pairs()]
+    plot_score_vs_r(table["r"], table["score"], float(chosen["r"]), out / "score_vs_r.png")
+    plot_metrics_vs_r(table, panels, float(chosen["r"]), out / "metrics_vs_r.png")
+    return chosen, constrained
+
+
+def run_calibration(
+    out: Path,
+    grid: Sequence[float] = DEFAULT_GRID,
+    seeds: int = DEFAULT_SEEDS,
+    workers: int | None = None,
+    progress: Progress | None = None,
+    scenarios: Path | None = None,
+) -> tuple[pd.DataFrame, pd.Series, bool]:
+    """Run the study into ``out`` (its ``batch/`` rows are remade); returns the table, the
+    chosen row and whether it keeps every Fig. 7/8 claim. Raises :class:`ValueError` for a bad
+    grid, ``FileNotFoundError`` without the scenario files, :class:`BatchError` when runs
+    fail."""
+    check_grid(grid, seeds)
+    specs = plan(grid, seeds, scenarios)
+    batch = out / "batch"
+    if batch.exists():
+        shutil.rmtree(batch)
+    report = run_batch(specs, batch, workers=workers, progress=progress)
+    results = pd.read_parquet(batch / "results.parquet")
+    if report.counts["ok"] != len(specs):
+        calibration_table(results, grid, seeds)  # raises with the first failure
+    table = calibration_table(results, grid, seeds)
+    shutil.rmtree(batch / "runs")  # one file per run; results.parquet holds them all
+    chosen, constrained = write_outputs(out, table)
+    return table, chosen, constrained
