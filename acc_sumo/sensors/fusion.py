@@ -161,6 +161,12 @@ def gnn_assign(cost: np.ndarray, gate: float) -> list[tuple[int, int]]:
     if cost.ndim != 2 or cost.size == 0:
         return []
     inside = np.isfinite(cost) & (cost <= gate)
+    if min(cost.shape) == 1:  # one radar or one camera track (most cycles): the nearest in gate
+        flat = np.where(inside, cost, np.inf).ravel()
+        k = int(np.argmin(flat))
+        if not np.isfinite(flat[k]):
+            return []
+        return [(k, 0)] if cost.shape[1] == 1 else [(0, k)]
     big = (gate + 1.0) * (min(cost.shape) + 1)
     rows, cols = linear_sum_assignment(np.where(inside, cost, big))
     return [(int(r), int(c)) for r, c in zip(rows, cols, strict=True) if inside[r, c]]
@@ -233,29 +239,59 @@ def gate_cost(radar: Sequence[Track], camera: Sequence[Track], params: FusionPar
     """``D^2`` of every radar/camera pair: Eq. (6) with the paper's ``S``, or, under the highway
     rule, with ``S`` at each radar track's range and ``inf`` where the speeds differ by more
     than the speed gate."""
-    radar_xy = np.array([[t.x_m, t.y_m] for t in radar]).reshape(-1, 2)
-    camera_xy = np.array([[t.x_m, t.y_m] for t in camera]).reshape(-1, 2)
     highway = params.highway
     if highway is None:
+        radar_xy = np.array([[t.x_m, t.y_m] for t in radar]).reshape(-1, 2)
+        camera_xy = np.array([[t.x_m, t.y_m] for t in camera]).reshape(-1, 2)
         return mahalanobis_sq(radar_xy, camera_xy, params.covariance)
     cost = np.empty((len(radar), len(camera)))
     for i, track in enumerate(radar):
         S = highway.covariance(track.x_m, params.long_sigma_m, params.lat_sigma_m)
-        cost[i] = mahalanobis_sq(radar_xy[i], camera_xy, S)[0]
-        speed_difference = np.array([abs(track.vx_mps - c.vx_mps) for c in camera])
-        cost[i, speed_difference > highway.speed_gate_mps] = np.inf
+        cost[i] = [
+            math.inf
+            if abs(track.vx_mps - c.vx_mps) > highway.speed_gate_mps
+            else _diagonal_mahalanobis_sq(track, c, S)
+            for c in camera
+        ]
     return cost
 
 
+def _diagonal_mahalanobis_sq(
+    a: Track | FusedObject, b: Track | FusedObject, S: np.ndarray
+) -> float:
+    """Eq. (6) for one pair and a diagonal ``S`` (the highway rule's), in plain floats: the
+    very products :func:`mahalanobis_sq` forms (the inverse of a diagonal is its reciprocals),
+    without numpy's overhead on a 2-vector."""
+    dx, dy = a.x_m - b.x_m, a.y_m - b.y_m
+    return dx * (1.0 / float(S[0, 0])) * dx + dy * (1.0 / float(S[1, 1])) * dy
+
+
 def _duplicates(track: Track, kept: Sequence[FusedObject], params: FusionParams) -> bool:
-    """Highway rule: a camera track in the gate of an object already output is that object."""
+    """Highway rule: a camera track near an object already output, at its speed, is that object.
+
+    Near a fused object: inside its Eq. (6) gate. Near a radar-only object (a radar track no
+    camera track matched): within ``HighwayParams.duplicate_sigmas`` of the gate's standard
+    deviations on each axis, the radar's range winning (the camera track is dropped).
+    """
     highway = params.highway
     for obj in kept:
+        if abs(obj.vx_mps - track.vx_mps) > highway.speed_gate_mps:
+            continue
         S = highway.covariance(obj.x_m, params.long_sigma_m, params.lat_sigma_m)
-        d_sq = mahalanobis_sq(np.array([obj.x_m, obj.y_m]), np.array([track.x_m, track.y_m]), S)
-        if d_sq[0, 0] <= params.gate_threshold and (
-            abs(obj.vx_mps - track.vx_mps) <= highway.speed_gate_mps
-        ):
+        if obj.source != "radar":
+            # The camera already has a partner here: a second camera track outside the gate is
+            # the camera telling two bodies apart.
+            if _diagonal_mahalanobis_sq(obj, track, S) <= params.gate_threshold:
+                return True
+            continue
+        # The 99 % gate of Eq. (6) decides whether to *fuse* two readings; a true pair it
+        # rejects leaves an unmatched radar track and an unmatched camera track of one car.
+        # Output apart, the camera's (its range error is 5 % and correlated over 2 s) is a
+        # second car a few metres nearer, in path: a phantom target. No second body can stand
+        # that close to the radar's, at its lateral position and speed, without the radar
+        # tracking it too (and that track would have taken the camera's as its pair).
+        dx_max, dy_max = (highway.duplicate_sigmas * math.sqrt(float(v)) for v in np.diag(S))
+        if abs(obj.x_m - track.x_m) <= dx_max and abs(obj.y_m - track.y_m) <= dy_max:
             return True
     return False
 
@@ -271,8 +307,8 @@ def fuse_highway(
     Pairs gated at range and by speed (:func:`gate_cost`) and fused by Eq. (7). An unmatched
     radar track is kept when its ``evidence`` (:class:`RadarConfirmation`) confirms it and its
     filtered lateral position is inside the corridor; it is output at that lateral position.
-    An unmatched camera track is output unless it duplicates a kept object. Order: fused pairs,
-    radar-only, camera-only.
+    An unmatched camera track is output unless it duplicates a kept object (:func:`_duplicates`).
+    Order: fused pairs, radar-only, camera-only.
     """
     radar, camera = tuple(radar_tracks), tuple(camera_tracks)
     evidence = evidence or {}
@@ -429,7 +465,7 @@ class DecisionFusion:
         held = self._held.get("camera")
         if held is None or not held.tracks:
             return ()
-        if pair_by_time([t_ref], [held.data_s], self.params.max_sync_skew_s)[0] is not None:
+        if abs(held.data_s - t_ref) <= self.params.max_sync_skew_s:  # pair_by_time of one
             return held.tracks
         if abs(t_ref - held.data_s) > self.params.max_age_s:
             return ()

@@ -11,7 +11,11 @@ Global Nearest Neighbour, Eq. 7 weights) and changes what follows, one line each
 1. *Limits at range* (``preprocess.py``): every validity and re-association limit is at least
    ``STEP_NOISE_MULTIPLE`` = 4 standard deviations of the sensor's own cycle-to-cycle noise at
    the sample's range (:func:`radar_step_noise`, :func:`camera_step_noise`), so a car at
-   60-80 m validates in the camera while closing at 30 m/s, and at 150 m in the radar.
+   60-80 m validates in the camera while closing at 30 m/s, and at 150 m in the radar. A
+   bridged track's speed limits also grow with its bridged time by 4 sigma of the Eq. (5)
+   acceleration's error (:func:`slope_sigma`): its prediction carries that error, and without
+   the margin a noisy slope made a lead's own returning detections fail, so its track coasted
+   away from them (``preprocess.py``, "bridged-speed margin").
 2. *No lateral extrapolation of radar tracks* (``preprocess.py``): Eq. (5) holds the radar's
    ``y`` while bridging; its lateral slope over 5 samples is its wander. The camera's lateral
    position is precise (0.1 m), so its chain keeps the slope (a cut-in is seen 0.13 s sooner).
@@ -28,6 +32,9 @@ Global Nearest Neighbour, Eq. 7 weights) and changes what follows, one line each
    3 m off the ego's centre never pass; a car standing in the lane does, at 120-170 m.
 5. *Camera duplicates* (``fusion.py``): a camera-only track that lies in the gate of an object
    already output is the same object (a validity run restarted on it) and is not output again.
+   Next to a radar-only object (a pair the Eq. 6 gate split) the test is looser, each axis
+   within ``duplicate_sigmas`` of the gate's deviation, and the radar's range wins: a camera
+   reading the lead 3 sigma short for 1.5 s was a second, nearer car to the guard.
 6. *Plausibility guard* (:class:`TargetGuard`): a target whose gap or speed jumps by more than
    physics allows in one cycle, or a switch to an object that was not output, consistent, in
    the previous cycles, is not handed to the controller as a fresh measurement: the previous
@@ -52,6 +59,7 @@ __all__ = [
     "TargetGuard",
     "camera_step_noise",
     "radar_step_noise",
+    "slope_sigma",
     "step_change_sigma",
 ]
 
@@ -72,8 +80,30 @@ def step_change_sigma(sigma: float, time_constant_s: float, period_s: float) -> 
     return sigma * math.sqrt(2.0 * (1.0 - math.exp(-period_s / time_constant_s)))
 
 
-def radar_step_noise(radar: RadarSettings) -> dict[str, float]:
-    """``PreprocessParams`` step-noise fields of the radar chain, from its settings."""
+def slope_sigma(sigma: float, time_constant_s: float, period_s: float, window: int) -> float:
+    """Standard deviation of the least-squares slope of an AR(1) error over ``window`` samples
+    ``period_s`` apart: the error of Eq. (5)'s ``a`` when the error is the speed's (m/s^2).
+
+    The slope is ``sum w_i e_i`` with ``w_i = (t_i - t_mean) / sum (t_j - t_mean)^2``; its
+    variance is ``sum w_i w_j sigma^2 phi^|i - j|``, ``phi = exp(-T / tau)`` (0: white noise).
+    The radar over 5 samples: 0.50 m/s^2 (0.76 if its 0.12 m/s were white).
+    """
+    if window < 2:
+        return 0.0
+    phi = math.exp(-period_s / time_constant_s) if time_constant_s > 0.0 else 0.0
+    offsets = [(i - 0.5 * (window - 1)) * period_s for i in range(window)]
+    spread = sum(dt * dt for dt in offsets)
+    weights = [dt / spread for dt in offsets]
+    variance = 0.0
+    for i, wi in enumerate(weights):
+        for j, wj in enumerate(weights):
+            variance += wi * wj * phi ** abs(i - j)
+    return sigma * math.sqrt(variance)
+
+
+def radar_step_noise(radar: RadarSettings, window: int = 5) -> dict[str, float]:
+    """``PreprocessParams`` step-noise fields of the radar chain, from its settings
+    (``window``: the chain's ``mean_window``, over which ``a`` is the slope of ``vx``)."""
     tau, period = radar.noise_time_constant_s, radar.period_s
     return {
         "step_noise_long_m": step_change_sigma(radar.range_sigma_m, tau, period),
@@ -84,10 +114,11 @@ def radar_step_noise(radar: RadarSettings) -> dict[str, float]:
             math.radians(radar.azimuth_sigma_deg), tau, period
         ),
         "step_noise_speed_mps": step_change_sigma(radar.range_rate_sigma_mps, tau, period),
+        "step_noise_accel_mps2": slope_sigma(radar.range_rate_sigma_mps, tau, period, window),
     }
 
 
-def camera_step_noise(camera: CameraSettings) -> dict[str, float]:
+def camera_step_noise(camera: CameraSettings, window: int = 5) -> dict[str, float]:
     """``PreprocessParams`` step-noise fields of the camera chain, from its (weather-degraded)
     settings: ``hypot(floor, fraction x)`` bounds its ``max(floor, fraction x)`` range error."""
     tau, period = camera.noise_time_constant_s, camera.period_s
@@ -96,6 +127,7 @@ def camera_step_noise(camera: CameraSettings) -> dict[str, float]:
         "step_noise_long_per_m": step_change_sigma(camera.long_sigma_fraction, tau, period),
         "step_noise_lat_m": step_change_sigma(camera.lat_sigma_m, tau, period),
         "step_noise_speed_mps": step_change_sigma(camera.vx_sigma_mps, tau, period),
+        "step_noise_accel_mps2": slope_sigma(camera.vx_sigma_mps, tau, period, window),
     }
 
 
@@ -121,6 +153,15 @@ class HighwayParams:
     while the ego brakes at 9 m/s^2 after the Fig. 7 cut-in the two differed by 3.4 m/s. A
     roadside pole closes at the ego's speed, 20-30 m/s faster than the car ahead whose camera
     track it was paired with in the phantom braking of issue 10."""
+    duplicate_sigmas: float = STEP_NOISE_MULTIPLE
+    """A camera-only track within this many of the Eq. (6) gate's standard deviations of a
+    radar-only object on both axes (``sqrt`` of :meth:`covariance`'s diagonal at the radar's
+    range), and inside ``speed_gate_mps``, is that object (-). The gate's 99 % (``G_0 = 9.21``,
+    3.0 sigma on one axis) is for fusing; here a true duplicate missed becomes a phantom car.
+    Steady following, seed 2, 566.3-567.8 s: the camera read the lead at 29 m 5.3-5.9 m short
+    (3.0-3.3 sigma) for 1.5 s, ``D^2`` 9.5-13.4; 4 sigma: a true duplicate escapes once in
+    16 000 cycles per axis. A car centred in the next lane (3.5 m) stays outside it up to 120 m
+    (default sensors), beyond the camera's 80 m."""
     movable_speed_mps: float = 3.0
     """A radar track whose absolute speed ``|v_ego + vx|`` reached this for
     ``movable_cycles`` cycles is movable (the ESR's "was moving"). 3 m/s is 25 sigma of the

@@ -28,17 +28,22 @@ class CorrelatedNoise:
 
     def reset(self) -> None:
         """Forget every process."""
-        self._state: dict[str, tuple[float, np.ndarray]] = {}
+        self._state: dict[str, tuple[float, tuple[float, ...]]] = {}
 
-    def draw(self, key: str, t_s: float) -> np.ndarray:
-        """The noise vector of process ``key`` at time ``t_s`` (white when tau = 0)."""
-        fresh = self.rng.standard_normal(self.size)
+    def draw(self, key: str, t_s: float) -> tuple[float, ...]:
+        """The noise vector of process ``key`` at time ``t_s`` (white when tau = 0).
+
+        Plain floats: the vector has 3 elements, on which numpy's per-call overhead cost more
+        than the arithmetic (the same operations, so the same values).
+        """
+        fresh = tuple(self.rng.standard_normal(self.size).tolist())
         previous = self._state.get(key)
         if previous is None or self.time_constant_s == 0.0:
             value = fresh
         else:
             t_previous, e_previous = previous
             phi = math.exp(-max(t_s - t_previous, 0.0) / self.time_constant_s)
-            value = phi * e_previous + math.sqrt(1.0 - phi * phi) * fresh
+            scale = math.sqrt(1.0 - phi * phi)
+            value = tuple(phi * e + scale * n for e, n in zip(e_previous, fresh, strict=True))
         self._state[key] = (t_s, value)
         return value

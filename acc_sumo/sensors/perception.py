@@ -28,7 +28,7 @@ from acc_sumo.sensors.highway import (
 from acc_sumo.sensors.preprocess import PreprocessParams, TrackPreprocessor
 from acc_sumo.sensors.radar import RadarModel
 from acc_sumo.sensors.settings import SensorSettings, camera_for_weather, radar_for_weather
-from acc_sumo.sensors.types import SceneObject, SensorFrame, Track
+from acc_sumo.sensors.types import Detection, SceneObject, SensorFrame, Track
 from acc_sumo.signals import HostState, Target, TrafficTruth, VehicleTruth
 
 MATCH_RADIUS_M = 3.0
@@ -92,39 +92,45 @@ class _SensorChain:
         updated = False
         while self.queue and self.queue[0][0] <= t_s + 1e-9:
             _due, cycle, frame = heapq.heappop(self.queue)
-            frame = self._unless_frozen(frame)
+            seen = self._non_empty(frame)
+            frame = self._unless_frozen(frame, seen)
             self.tracks = self.preprocessor.update(cycle * self.period_s, frame)
-            self.raw = self._raw_points(frame)
+            self.raw = self._raw_points(frame, seen)
             self.cycles += 1
             updated = True
         return self.tracks if updated else None
 
-    def _unless_frozen(self, frame: SensorFrame | None) -> SensorFrame | None:
-        """A frame whose detections repeat the previous frame's to the bit is frozen data (real
-        measurements always carry noise): it is counted and treated as a lost frame, so the
-        chain bridges it and never takes it as fresh."""
+    def _non_empty(self, frame: SensorFrame | None) -> list[Detection]:
+        """The frame's detections but the radar's empty slots (none if it was lost)."""
+        if frame is None:
+            return []
+        empty = self.preprocessor.params.empty_speed_mps
+        return [d for d in frame.detections if abs(d.vx_mps - empty) > 1e-6]
+
+    def _unless_frozen(
+        self, frame: SensorFrame | None, seen: list[Detection]
+    ) -> SensorFrame | None:
+        """A frame whose detections (``seen``: its non-empty ones) repeat the previous frame's
+        to the bit is frozen data (real measurements always carry noise): it is counted and
+        treated as a lost frame, so the chain bridges it and never takes it as fresh."""
         if frame is None:
             return None
-        empty = self.preprocessor.params.empty_speed_mps
-        seen = tuple(
-            (d.x_m, d.y_m, d.vx_mps) for d in frame.detections if abs(d.vx_mps - empty) > 1e-6
-        )
-        if seen and seen == self._previous:
+        values = tuple((d.x_m, d.y_m, d.vx_mps) for d in seen)
+        if values and values == self._previous:
             self.frozen_frames += 1
             return None
-        self._previous = seen
+        self._previous = values
         return frame
 
-    def _raw_points(self, frame: SensorFrame | None) -> list[tuple[float, float]]:
-        """The frame's non-empty detections in the vehicle frame (nothing if it was lost)."""
+    def _raw_points(
+        self, frame: SensorFrame | None, seen: list[Detection]
+    ) -> list[tuple[float, float]]:
+        """The frame's non-empty detections (``seen``) in the vehicle frame (nothing if the
+        frame was lost or frozen)."""
         if frame is None:
             return []
         params = self.preprocessor.params
-        return [
-            (d.x_m + params.mount_x_m, d.y_m + params.mount_y_m)
-            for d in frame.detections
-            if abs(d.vx_mps - params.empty_speed_mps) > 1e-6
-        ]
+        return [(d.x_m + params.mount_x_m, d.y_m + params.mount_y_m) for d in seen]
 
 
 class FusedPerception:
@@ -236,9 +242,9 @@ def _nearest(points: list[tuple[float, float]], reference: VehicleTruth | None) 
     """The estimate nearest the reference object, if within MATCH_RADIUS_M."""
     if reference is None or not points:
         return math.nan, math.nan
-    xy = np.asarray(points)
-    distance = np.hypot(xy[:, 0] - reference.gap_m, xy[:, 1] - reference.lateral_m)
-    i = int(np.argmin(distance))
-    if distance[i] > MATCH_RADIUS_M:
+    x_ref, y_ref = reference.gap_m, reference.lateral_m
+    distances = [math.hypot(x - x_ref, y - y_ref) for x, y in points]
+    i = min(range(len(points)), key=distances.__getitem__)  # the first nearest, as argmin
+    if distances[i] > MATCH_RADIUS_M:
         return math.nan, math.nan
-    return float(xy[i, 0]), float(xy[i, 1])
+    return float(points[i][0]), float(points[i][1])

@@ -43,7 +43,7 @@ Choices where the paper is silent:
   as a whole (counted ``"out_of_order"`` / ``"nan"``) and returns the previous cycle's output.
 - ``t_s`` (the argument) is the cycle's time; ``frame.t_s`` is not read.
 
-Highway rule (``SensorSettings.fusion_rule = "highway"``, SPEC section 13): two of the paper's
+Highway rule (``SensorSettings.fusion_rule = "highway"``, SPEC section 13): three of the paper's
 choices do not survive highway speeds and ranges, so the default chain changes them and the
 paper's chain keeps them (``PreprocessParams`` defaults are the paper's):
 
@@ -56,7 +56,17 @@ paper's chain keeps them (``PreprocessParams`` defaults are the paper's):
   carrying it with the window's lateral slope. The radar's lateral position wanders
   (``radar.py``), so that slope is mostly noise; carried over a few bridged cycles it walked a
   roadside pole 2.2 m across, into the ego's lane (the phantom braking of issue 10). The
-  camera's lateral position is precise, so its chain keeps the slope.
+  camera's lateral position is precise, so its chain keeps the slope;
+- bridged-speed margin: after ``k`` bridged cycles the ``vx`` limits of the step check and of
+  re-association grow by ``step_noise_multiple`` standard deviations of the error of ``a`` (the
+  window's slope of ``vx``, ``step_noise_accel_mps2``) times ``k T``
+  (:meth:`PreprocessParams.bridged_speed_mps`), since the prediction carries that error. The
+  slope is mostly the noise's trend (0.5 m/s^2 for the radar): in steady following (seed 1,
+  t = 471 s) a 3.4-sigma dip of the radar's speed gave ``a = -1.8 m/s^2``; a lost report later
+  the lead's own returning detection missed the prediction by 0.303 m/s (limit 0.3), so the
+  track coasted on Eq. (5) for 5 cycles while the radar saw the lead, its speed ran to
+  0.9 m/s below the truth and the MPC demanded -2.1 m/s^2 (a phantom). With the margin
+  (0.1 m/s per bridged cycle) the track resumes at once.
 
 Sensor frame -> vehicle frame: ``x_vehicle = x_sensor + mount_x_m``, ``y`` likewise.
 """
@@ -66,8 +76,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
-
-import numpy as np
+from typing import NamedTuple
 
 from acc_sumo.kinematics import predict_constant_acceleration
 from acc_sumo.sensors.types import Detection, SensorFrame, SensorName, Track
@@ -149,6 +158,9 @@ class PreprocessParams:
     """Growth per metre of range (m/m): a radar's azimuth error."""
     step_noise_speed_mps: float = 0.0
     """Standard deviation of the cycle-to-cycle change of the ``vx`` error (m/s)."""
+    step_noise_accel_mps2: float = 0.0
+    """Standard deviation of the error of ``a`` of Eq. (5), the window's least-squares slope of
+    ``vx`` (m/s^2): the bridged-speed margin (:meth:`bridged_speed_mps`). 0: none."""
 
     def __post_init__(self) -> None:
         floats = (
@@ -170,6 +182,7 @@ class PreprocessParams:
             self.step_noise_lat_m,
             self.step_noise_lat_per_m,
             self.step_noise_speed_mps,
+            self.step_noise_accel_mps2,
         )
         if not all(math.isfinite(value) for value in floats):
             raise ValueError(f"preprocessing parameters must be finite: {self}")
@@ -189,7 +202,7 @@ class PreprocessParams:
         )
         if min(limits) <= 0:
             raise ValueError(f"change and re-association limits must be positive: {self}")
-        if min(floats[-6:]) < 0:
+        if min(floats[-7:]) < 0:
             raise ValueError(f"step noise figures must be >= 0: {self}")
         if self.reassoc_azimuth_deg >= 180.0:
             raise ValueError(f"reassoc_azimuth_deg must be below 180: {self.reassoc_azimuth_deg}")
@@ -226,10 +239,19 @@ class PreprocessParams:
         long_m, _lat_m, speed_mps = self.noise_limits(x_m)
         return max(self.reassoc_long_m, long_m), max(self.reassoc_speed_mps, speed_mps)
 
+    def bridged_speed_mps(self, bridged_cycles: int) -> float:
+        """Highway rule: what the ``vx`` limits of the step check and of re-association grow
+        by after ``bridged_cycles`` Eq. (5) predictions (m/s): ``k sigma_a`` times the bridged
+        time, ``k = step_noise_multiple``, ``sigma_a = step_noise_accel_mps2`` (module
+        docstring, "bridged-speed margin"). 0 under the paper's rule or when not bridged."""
+        return (
+            self.step_noise_multiple * self.step_noise_accel_mps2 * bridged_cycles * self.period_s
+        )
 
-@dataclass(frozen=True)
-class _Sample:
-    """One cycle's state of an object, vehicle frame."""
+
+class _Sample(NamedTuple):
+    """One cycle's state of an object, vehicle frame (a named tuple: immutable, and several
+    are made per track and cycle, where a frozen dataclass costs about 1 us each)."""
 
     t_s: float
     x_m: float
@@ -261,10 +283,10 @@ class _History:
         """Add a measured sample and re-estimate the slopes (``vy`` stays 0 without
         ``lateral_rate``)."""
         self.samples.append(sample)
-        t = np.array([s.t_s for s in self.samples])
-        self.ax_mps2 = _slope(t, np.array([s.vx_mps for s in self.samples]))
+        t = [s.t_s for s in self.samples]
+        self.ax_mps2 = _slope(t, [s.vx_mps for s in self.samples])
         if lateral_rate:
-            self.vy_mps = _slope(t, np.array([s.y_m for s in self.samples]))
+            self.vy_mps = _slope(t, [s.y_m for s in self.samples])
 
     def predict(self, t_s: float, period_s: float) -> _Sample:
         """Eq. (5): the latest sample propagated one cycle at constant acceleration."""
@@ -274,11 +296,28 @@ class _History:
         return _Sample(t_s=t_s, x_m=x_m, y_m=y_m, vx_mps=vx_mps, predicted=True)
 
 
-def _slope(t: np.ndarray, values: np.ndarray) -> float:
-    """Least-squares slope of ``values`` against ``t`` (0 with fewer than two samples)."""
-    dt = t - t.mean()
-    denominator = float(dt @ dt)
-    return float(dt @ (values - values.mean())) / denominator if denominator > 0 else 0.0
+def _mean(values: list[float]) -> float:
+    """Arithmetic mean summed left to right: for fewer than 8 values the very sum
+    ``numpy.mean`` forms, without its overhead (about 5 us a call on a window of 5)."""
+    total = 0.0
+    for value in values:
+        total += value
+    return total / len(values)
+
+
+def _slope(t: list[float], values: list[float]) -> float:
+    """Least-squares slope of ``values`` against ``t`` (0 with fewer than two samples).
+
+    Plain float arithmetic on the window's few samples (numpy's overhead dominated the chain);
+    the sums run left to right, so they may differ from a BLAS dot product in the last bit.
+    """
+    t_mean, value_mean = _mean(t), _mean(values)
+    numerator = denominator = 0.0
+    for t_s, value in zip(t, values, strict=True):
+        dt = t_s - t_mean
+        numerator += dt * (value - value_mean)
+        denominator += dt * dt
+    return numerator / denominator if denominator > 0 else 0.0
 
 
 class TrackPreprocessor:
@@ -346,27 +385,31 @@ class TrackPreprocessor:
 
     def _accepted(self, t_s: float, detections: tuple[Detection, ...]) -> dict[int, _Sample]:
         """Rules 1-4: the frame's usable detections by raw id, in the vehicle frame."""
-        p = self.params
+        p, counts, isfinite = self.params, self.counts, math.isfinite
+        (x_low, x_high), (y_low, y_high) = p.long_gate_m, p.lat_gate_m
+        empty, drop_empty = p.empty_speed_mps, p.drop_empty
         kept: list[tuple[int, _Sample]] = []
-        for d in detections:
-            if not all(math.isfinite(v) for v in (d.x_m, d.y_m, d.vx_mps)):
-                self.counts["nan"] += 1
+        n_empty = 0
+        for d in detections:  # a radar frame: 64 slots, most of them empty
+            is_empty = drop_empty and abs(d.vx_mps - empty) < EMPTY_SPEED_TOLERANCE_MPS
+            if is_empty and isfinite(d.x_m) and isfinite(d.y_m):  # the speed is finite too
+                n_empty += 1
                 continue
-            if p.drop_empty and abs(d.vx_mps - p.empty_speed_mps) < EMPTY_SPEED_TOLERANCE_MPS:
-                self.counts["empty"] += 1
+            if not (isfinite(d.x_m) and isfinite(d.y_m) and isfinite(d.vx_mps)):
+                counts["nan"] += 1
+                continue
+            if drop_empty and abs(d.vx_mps - empty) < EMPTY_SPEED_TOLERANCE_MPS:
+                counts["empty"] += 1
                 continue
             x_m, y_m = d.x_m + p.mount_x_m, d.y_m + p.mount_y_m
-            in_gate = (
-                p.long_gate_m[0] < x_m < p.long_gate_m[1]
-                and p.lat_gate_m[0] < y_m < p.lat_gate_m[1]
-            )
-            if not in_gate:
-                self.counts["gated"] += 1
+            if not (x_low < x_m < x_high and y_low < y_m < y_high):
+                counts["gated"] += 1
                 continue
             kept.append((d.track_id, _Sample(t_s, x_m, y_m, d.vx_mps)))
+        counts["empty"] += n_empty
         ids = [raw_id for raw_id, _ in kept]
         duplicated = {raw_id for raw_id in ids if ids.count(raw_id) > 1}
-        self.counts["duplicate_id"] += sum(raw_id in duplicated for raw_id in ids)
+        counts["duplicate_id"] += sum(raw_id in duplicated for raw_id in ids)
         return {raw_id: sample for raw_id, sample in kept if raw_id not in duplicated}
 
     def _small_step(self, history: _History, current: _Sample) -> bool:
@@ -387,6 +430,8 @@ class TrackPreprocessor:
             )
             expected = (x_m, previous.y_m + history.vy_mps * dt, vx_mps)
         long_m, lat_m, speed_mps = p.limits(current.x_m)
+        if history.missed_cycles:  # a bridged track: its prediction carries a's error
+            speed_mps += p.bridged_speed_mps(history.missed_cycles)
         return (
             abs(current.x_m - expected[0]) < long_m
             and abs(current.y_m - expected[1]) < lat_m
@@ -410,6 +455,8 @@ class TrackPreprocessor:
         for track in missed:
             predicted = predictions[track.track_id]
             long_m, speed_mps = p.reassociation_limits(predicted.x_m)
+            if track.missed_cycles:  # bridged before this cycle too
+                speed_mps += p.bridged_speed_mps(track.missed_cycles)
             for raw_id, sample in samples.items():
                 if raw_id in excluded:
                     continue
@@ -456,20 +503,22 @@ class TrackPreprocessor:
         """Rule 6: the mean-filtered output of one valid track."""
         samples = history.samples
         t_last = samples[-1].t_s
-        age = np.array([t_last - s.t_s for s in samples])
-        x = np.array([s.x_m for s in samples])
-        y = np.array([s.y_m for s in samples])
-        vx = np.array([s.vx_mps for s in samples])
+        x = [s.x_m for s in samples]
+        y = [s.y_m for s in samples]
+        vx = [s.vx_mps for s in samples]
         if self.params.lag_free_mean:  # each sample carried to t_last with the track's motion
-            x, vx = predict_constant_acceleration(x, vx, history.ax_mps2, age)
-            y = y + history.vy_mps * age
+            a_mps2, vy_mps = history.ax_mps2, history.vy_mps
+            for i, s in enumerate(samples):
+                age_s = t_last - s.t_s
+                x[i], vx[i] = predict_constant_acceleration(s.x_m, s.vx_mps, a_mps2, age_s)
+                y[i] = s.y_m + vy_mps * age_s
         return Track(
             sensor=self.sensor,
             track_id=history.track_id,
             t_s=t_last,
-            x_m=float(np.mean(x)),
-            y_m=float(np.mean(y)),
-            vx_mps=float(np.mean(vx)),
+            x_m=_mean(x),
+            y_m=_mean(y),
+            vx_mps=_mean(vx),
             ax_mps2=history.ax_mps2,
             predicted=samples[-1].predicted,
         )

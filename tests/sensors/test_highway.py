@@ -19,6 +19,7 @@ from acc_sumo.sensors.highway import (
     TargetGuard,
     camera_step_noise,
     radar_step_noise,
+    slope_sigma,
     step_change_sigma,
 )
 from acc_sumo.sensors.preprocess import PreprocessParams, TrackPreprocessor
@@ -70,6 +71,20 @@ def test_paper_limits_are_kept_where_the_sensor_is_precise():
     assert params.limits(80.0)[0] == pytest.approx(4 * 80 * 0.05 * 0.2578, rel=0.01)
     paper = PreprocessParams(period_s=CAMERA.period_s)
     assert paper.limits(80.0) == (0.7, 0.7, 0.3) and paper.reassociation_limits(80.0) == (1.3, 0.25)
+
+
+def test_slope_sigma_is_the_noise_of_the_eq5_acceleration():
+    # white noise: sigma / sqrt(sum dt^2), 0.12 / sqrt(10 x 0.05^2) = 0.76 m/s^2
+    assert slope_sigma(0.12, 0.0, 0.05, 5) == pytest.approx(0.12 / math.sqrt(10 * 0.05**2))
+    assert radar_step_noise(RADAR)["step_noise_accel_mps2"] == pytest.approx(0.498, abs=0.001)
+    assert slope_sigma(0.12, 0.5, 0.05, 1) == 0.0
+
+
+def test_the_bridged_speed_margin_grows_with_the_bridged_cycles_under_the_highway_rule_only():
+    params = highway_chain("radar", RADAR)
+    assert params.bridged_speed_mps(0) == 0.0
+    assert params.bridged_speed_mps(2) == pytest.approx(2 * 4 * 0.498 * 0.05, abs=1e-3)
+    assert PreprocessParams(period_s=0.05).bridged_speed_mps(5) == 0.0
 
 
 def closing_car_tracks(params: PreprocessParams, seed: int) -> list[float]:
@@ -224,6 +239,73 @@ def test_a_second_camera_track_of_the_fused_car_is_not_output():
     assert [o.key for o in objects] == ["r131", "c140"]
 
 
+def test_a_camera_track_split_from_a_radar_only_track_by_the_gate_is_its_duplicate():
+    params = FusionParams(highway=HIGHWAY)
+    lead_radar = radar(1, 30.0, 1.0, 0.0)
+    confirmation = RadarConfirmation(HIGHWAY)
+    for k in range(5):
+        evidence = confirmation.update(
+            0.05 * k, [dataclasses.replace(lead_radar, t_s=0.05 * k)], 24
+        )
+    short = camera(1, 24.0, -0.1, 0.3)  # 6 m short: D^2 = 13.5, out of the Eq. (6) gate
+    assert gate_cost([lead_radar], [short], params)[0, 0] > params.gate_threshold
+    beside = camera(2, 26.0, -3.4, 0.0)  # a car in the next lane
+    faster = camera(3, 29.0, 0.8, 8.0)  # outside the speed gate: another body
+    objects = fuse_highway([lead_radar], [short, beside, faster], params, evidence)
+    assert [(o.source, o.key) for o in objects] == [
+        ("radar", "r1"),
+        ("camera", "c2"),
+        ("camera", "c3"),
+    ]
+    assert objects[0].x_m == 30.0  # the radar's range wins
+
+
+LEAD_SHORT_566_S = [
+    (28.97, -0.03, 0.102, -0.08, 25.3, -0.08, -0.428),
+    (28.99, 0.07, 0.128, -0.07, 25.18, -0.08, -0.392),
+    (29.04, 0.19, 0.152, -0.05, 24.87, -0.08, -0.339),
+    (29.07, 0.27, 0.181, -0.1, 24.87, -0.08, -0.339),
+    (29.07, 0.36, 0.145, -0.08, 24.6, -0.11, -0.299),
+    (29.14, 0.54, 0.123, -0.07, 24.35, -0.09, -0.133),
+    (29.22, 0.7, 0.147, -0.05, 23.9, -0.07, -0.193),
+    (29.3, 0.8, 0.147, -0.1, 23.9, -0.07, -0.193),
+    (29.36, 0.92, 0.18, -0.08, 23.58, -0.06, -0.198),
+    (29.34, 1.01, 0.184, -0.07, 23.46, -0.05, -0.113),
+    (29.3, 1.08, 0.174, -0.05, 23.4, -0.08, 0.01),
+    (29.23, 1.17, 0.171, -0.1, 23.4, -0.08, 0.01),
+    (29.19, 1.21, 0.132, -0.08, 23.4, -0.1, 0.105),
+    (29.2, 1.19, 0.086, -0.07, 23.56, -0.13, -0.033),
+    (29.26, 1.14, 0.08, -0.05, 23.67, -0.13, -0.133),
+    (29.26, 1.03, 0.11, -0.1, 23.67, -0.13, -0.133),
+    (29.27, 0.83, 0.166, -0.08, 23.83, -0.13, -0.278),
+    (29.24, 0.7, 0.248, -0.07, 23.94, -0.13, -0.431),
+    (29.2, 0.6, 0.3, -0.05, 23.95, -0.13, -0.468),
+    (29.19, 0.59, 0.357, -0.1, 23.95, -0.13, -0.468),
+]
+"""The lead's radar and camera tracks (id 3) at t = 565.95-566.90 s of the 10-minute steady
+following, seed 2: radar ``x, y, vx``, the camera track's time against the radar's, camera
+``x, y, vx``. The truth is 29 m; the camera reads 5.3-5.9 m short (its correlated 5 % range
+error, 3.3 sigma of the Eq. 6 gate) while the radar's lateral wanders to +1.2 m."""
+
+
+def test_replay_a_camera_reading_the_lead_short_is_not_a_second_car_566_s():
+    """The pair leaves the Eq. (6) gate (``D^2`` 9.6-13.4) and the camera track was output as a
+    second, nearer car: after 3 consistent cycles the guard handed it over, 23.4 m ahead, and
+    the MPC braked at -2.05 m/s^2. It lies within 4 sigma of the unmatched radar track on each
+    axis and is dropped as its duplicate; the radar's range stays the target."""
+    fusion = DecisionFusion(FusionParams(highway=HIGHWAY))
+    targets, camera_only = [], 0
+    for k, (x, y, vx, dt_camera, x_c, y_c, vx_c) in enumerate(LEAD_SHORT_566_S):
+        t = 0.05 * k
+        radar_tracks = (radar(3, x, y, vx, t=t),)
+        camera_tracks = (camera(3, x_c, y_c, vx_c, t=t + dt_camera),)
+        targets.append(fusion.update(t + 0.05, radar_tracks, camera_tracks, 23.9))
+        camera_only += sum(o.source == "camera" for o in fusion.objects)
+    assert all(target is not None and target.track_id == "r3" for target in targets)
+    assert min(target.gap_m for target in targets) > 27.5  # never the camera's 23.4 m
+    assert camera_only == 0
+
+
 # --- point 6: the plausibility guard ------------------------------------------------------------
 
 
@@ -326,6 +408,42 @@ def test_replay_a_bridged_pole_walking_into_the_lane_12_s():
     assert outputs[False].y_m == pytest.approx(-2.9 + 0.22 * 7)  # held at its last reading
     highway = DecisionFusion(FusionParams(highway=HIGHWAY))
     assert highway.update(0.6, (outputs[False],), (), V_EGO) is None
+
+
+LEAD_471_S = [
+    (28.19, -0.32, 0.176), (28.26, -0.39, 0.182), (28.17, -0.21, 0.185), (28.14, -0.36, 0.219),
+    (28.27, -0.36, 0.199), (28.18, -0.45, 0.192), (28.28, -0.73, 0.165), (28.26, -0.66, 0.146),
+    (28.05, -0.36, 0.166), None, (28.02, -0.27, 0.087), (27.9, -0.24, 0.092), (27.9, -0.36, 0.069),
+    (27.88, -0.28, -0.033), (28.07, 0.07, -0.22), (28.05, 0.4, -0.239), (28.1, -0.01, -0.27),
+    None, (27.99, -0.16, -0.144), (27.96, -0.09, -0.082), (27.94, -0.14, 0.042),
+    (28.06, -0.22, 0.056), (27.98, -0.32, 0.156),
+]  # fmt: skip
+"""The lead's radar reports (raw id 22: x, y, vx) at t = 470.80-471.90 s of the 10-minute
+steady following, seed 1; None: not reported. The truth's relative speed is +0.14 to +0.21."""
+
+
+def replay_lead_471_s(params: PreprocessParams) -> list[Track]:
+    """The lead's radar track, one per cycle from its validation on."""
+    chain, tracks = TrackPreprocessor("radar", params), []
+    for k, report in enumerate(LEAD_471_S):
+        detections = () if report is None else (Detection(22, *report),)
+        tracks += chain.update(0.05 * k, SensorFrame("radar", 0.05 * k, 0.05 * k, detections))
+    return tracks
+
+
+def test_replay_a_lead_track_coasting_away_from_its_own_reports_471_s():
+    """A 3.4-sigma dip of the radar's speed (-0.27 m/s) made the window's slope
+    ``a = -1.8 m/s^2``; one report is missing, and the next (-0.144 m/s) missed the Eq. (5)
+    prediction by 0.303 m/s, at the fixed 0.3 m/s limit. Without the bridged-speed margin the
+    track coasted on the prediction for 5 cycles while the radar saw the lead, to 0.9 m/s
+    below the truth (a -2.1 m/s^2 phantom demand); with it, the track resumes at once."""
+    without = replay_lead_471_s(highway_chain("radar", RADAR, step_noise_accel_mps2=0.0))
+    assert [t.predicted for t in without[-6:-1]] == [True] * 5 and without[-1].track_id == 2
+    assert min(t.vx_mps for t in without) == pytest.approx(-0.71, abs=0.01)
+    tracks = replay_lead_471_s(highway_chain("radar", RADAR))
+    assert {t.track_id for t in tracks} == {1}
+    assert [t.predicted for t in tracks[-6:]] == [True] + [False] * 5
+    assert min(t.vx_mps for t in tracks) > -0.45  # the raw reports' own dip and one prediction
 
 
 @pytest.mark.parametrize(

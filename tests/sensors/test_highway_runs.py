@@ -143,8 +143,9 @@ def steady_following(duration_s: float) -> dict:
 
 
 @pytest.mark.slow
-def test_ten_minutes_of_steady_following_without_phantom_braking():
-    metrics = run(steady_following(600.0)).metrics
+@pytest.mark.parametrize("seed", [1, 2])  # seed 2: a camera reading 5.5 m short made a 2nd car
+def test_ten_minutes_of_steady_following_without_phantom_braking(seed):
+    metrics = run({**steady_following(600.0), "seed": seed}).metrics
     assert metrics["phantom_brake_events"] == 0
     assert metrics["false_target_steps"] == 0
     assert metrics["missed_target_steps"] <= ACQUISITION_STEPS
