@@ -6,14 +6,35 @@ import argparse
 import shutil
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from acc_sumo.controller import CONTROLLERS, SOLVERS
-from acc_sumo.metrics import SENSING_SOURCES, SUMMARY_KEYS
 from acc_sumo.safety import AUTHORITY_PROFILES
-from acc_sumo.scenario import ScenarioError, load_scenario
-from acc_sumo.simulation import SENSORS, SimulationSettings, run_scenario
-from acc_sumo.traffic.road import NetworkBuildError
-from acc_sumo.traffic.sumo import SUMO_OUTPUTS, GuiOptions, SumoOutputs
+
+if TYPE_CHECKING:
+    from acc_sumo.traffic.sumo import GuiOptions
+
+# The choices of the options, written out: building the parser (and ``acc-sumo --help``) then
+# imports none of the heavy modules (pandas, scipy, libsumo, pydantic: about 1 s); each command
+# imports what it runs. tests/test_cli_lazy.py holds these equal to the modules' own.
+CONTROLLERS: tuple[str, ...] = (
+    "lqr",
+    "constant",
+    "dynamic",
+    "sumo-acc",
+    "sumo-cacc",
+    "sumo-idm",
+    "sumo-eidm",
+    "sumo-krauss",
+)
+"""``acc_sumo.controller.CONTROLLERS``: our follow laws, then SUMO's own models."""
+SUMO_PEERS: tuple[str, ...] = CONTROLLERS[3:]
+"""``acc_sumo.controller.SUMO_PEERS``: the controllers that are SUMO's own models."""
+SOLVERS: tuple[str, ...] = ("osqp", "daqp")
+"""``acc_sumo.controller.SOLVERS``: the QP back-ends."""
+SENSORS: tuple[str, ...] = ("fusion", "ideal")
+"""``acc_sumo.simulation.SENSORS``."""
+SUMO_OUTPUTS: tuple[str, ...] = ("fcd", "tripinfo", "collisions")
+"""``acc_sumo.traffic.sumo.SUMO_OUTPUTS``: SUMO's own outputs of ``--sumo-output``."""
 
 MAX_WEIGHT = 1e6
 """Largest accepted MPC weight: beyond it the QP's Hessian is too ill-conditioned to solve (and
@@ -59,7 +80,10 @@ def _prepare_out_dir(
 
 
 def _command_run(args: argparse.Namespace) -> int:
+    from acc_sumo.scenario import load_scenario
+    from acc_sumo.simulation import SimulationSettings, run_scenario
     from acc_sumo.studies.output import portable_path
+    from acc_sumo.traffic.sumo import SumoOutputs
 
     scenario = load_scenario(args.scenario)
     out_default = Path("results") / f"{Path(args.scenario).stem}_{args.controller}"
@@ -128,6 +152,8 @@ def _print_sumo_warnings(lines: tuple[str, ...], out: Path) -> None:
 
 def _print_summary(metrics: dict, out: Path) -> None:
     """What ran, how it ended, the headline metrics, and where the files are."""
+    from acc_sumo.metrics import SUMMARY_KEYS
+
     print(
         f"{metrics['scenario']}: controller {metrics['controller']}, sensors "
         f"{metrics['sensors']}, preset {metrics['preset']}, {metrics['sim_time_s']:.2f} s "
@@ -161,6 +187,8 @@ def _weights(text: str) -> tuple[float, float, float]:
 
 def _gui_options(args: argparse.Namespace, duration_s: float) -> GuiOptions | None:
     """``--gui`` with ``--screenshot FILE`` at ``--screenshot-at`` times (default: the end)."""
+    from acc_sumo.traffic.sumo import GuiOptions
+
     if args.screenshot is not None and not args.gui:
         raise UserInputError("--screenshot needs --gui (sumo-gui draws the picture)")
     if not args.gui:
@@ -210,9 +238,24 @@ def _positive_int(text: str) -> int:
 
 
 def _command_bench(args: argparse.Namespace) -> int:
+    if args.loop:
+        return _command_bench_loop(args)
     from acc_sumo.studies.bench import main as bench_main
 
     bench_main(n_states=args.states, seed=args.seed)
+    return 0
+
+
+def _command_bench_loop(args: argparse.Namespace) -> int:
+    from acc_sumo.scenario import load_scenario
+    from acc_sumo.simulation import SimulationSettings
+    from acc_sumo.studies.bench import main_loop
+
+    scenario = load_scenario(args.scenario)
+    if args.json is not None:
+        _prepare_out_dir(args.json.parent)
+    settings = SimulationSettings(controller=args.controller, sensors=args.sensors)
+    main_loop(scenario, settings, args.steps, args.json)
     return 0
 
 
@@ -230,6 +273,9 @@ def _command_fuzzy_figures(args: argparse.Namespace) -> int:
 
 def _command_fusion_figure(args: argparse.Namespace) -> int:
     from acc_sumo.figures.fusion import FusionGates, plot_fusion
+    from acc_sumo.metrics import SENSING_SOURCES
+    from acc_sumo.scenario import load_scenario
+    from acc_sumo.simulation import SimulationSettings, run_scenario
 
     scenario = load_scenario(args.scenario)
     out = _prepare_out_dir(Path(args.out), "fusion-figure", args.force)
@@ -286,6 +332,7 @@ def _command_schema(args: argparse.Namespace) -> int:
 
 
 def _command_compare(args: argparse.Namespace) -> int:
+    from acc_sumo.scenario import load_scenario
     from acc_sumo.studies.compare import compare_main
     from acc_sumo.studies.progress import ProgressBar
 
@@ -324,6 +371,59 @@ def _command_paper(args: argparse.Namespace) -> int:
     except FileNotFoundError as error:
         raise UserInputError(str(error)) from None
     print(f"wrote {report} and the figures beside it")
+    return 0
+
+
+def _r_grid(text: str) -> tuple[float, ...]:
+    """``--grid 1,0.5,0.25``: values of the relaxation coefficient r."""
+    try:
+        return tuple(float(part) for part in text.split(",") if part.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated numbers such as 1,0.5,0.25, got {text!r}"
+        ) from None
+
+
+def _command_calibrate(args: argparse.Namespace) -> int:
+    from acc_sumo.studies.batch import BatchError
+    from acc_sumo.studies.calibrate import (
+        CHOICE_RULE,
+        DEFAULT_GRID,
+        check_grid,
+        run_calibration,
+    )
+    from acc_sumo.studies.progress import ProgressBar
+
+    grid = args.grid or DEFAULT_GRID
+    try:
+        check_grid(grid, args.seeds)
+    except ValueError as error:
+        raise UserInputError(str(error)) from None
+    if args.workers is not None and args.workers < 1:
+        raise UserInputError(f"--workers must be at least 1, got {args.workers}")
+    out = _prepare_out_dir(Path(args.out), "calibrate", args.force)
+    progress = None if args.quiet else ProgressBar("calibrate", disable=False)
+    try:
+        _table, chosen, constrained = run_calibration(
+            out,
+            grid,
+            args.seeds,
+            workers=args.workers,
+            progress=progress,
+            scenarios=Path(args.scenarios) if args.scenarios else None,
+        )
+    except (FileNotFoundError, BatchError) as error:
+        raise UserInputError(str(error)) from None
+    finally:
+        if progress is not None:
+            progress.close()
+    rule = CHOICE_RULE if constrained else "lowest score: no grid point keeps the claims"
+    print(
+        f"chosen r = {chosen['r']:g} ({rule}): score {chosen['score']:.3f}, Table 3 max-jerk "
+        f"ordering in {chosen['table3_max_jerk_seeds_held']} of {chosen['table3_seeds']} seeds; "
+        "set CALIBRATED_RELAXATION in acc_sumo/controller/presets.py to use it"
+    )
+    print(f"wrote {out / 'calibration.md'}, calibration.csv/.parquet and the figures beside it")
     return 0
 
 
@@ -442,6 +542,30 @@ def _add_bench_parser(commands: argparse._SubParsersAction) -> None:
         "--states", type=_positive_int, default=2000, help="random states (default: 2000)"
     )
     bench.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    loop = bench.add_argument_group(
+        "closed loop (--loop)",
+        "time every block of one closed-loop run (sensors, preprocessing, fusion, fuzzy "
+        "weights, QP assembly and solve per back-end, safety, lower controller, plant, trace) "
+        "against SUMO alone with the same vehicles, and SUMO with the ego on sumo-acc",
+    )
+    loop.add_argument("--loop", action="store_true", help="benchmark the closed loop")
+    loop.add_argument(
+        "--scenario",
+        type=Path,
+        default=Path("scenarios/cut_in/paper_fig7.toml"),
+        help="scenario TOML file (default: scenarios/cut_in/paper_fig7.toml)",
+    )
+    loop.add_argument(
+        "--steps", type=_positive_int, default=None, help="at most this many control steps"
+    )
+    loop.add_argument(
+        "--controller",
+        choices=[c for c in CONTROLLERS if c not in SUMO_PEERS],
+        default="dynamic",
+        help="follow law (default: dynamic)",
+    )
+    loop.add_argument("--sensors", choices=SENSORS, default="fusion", help="default: fusion")
+    loop.add_argument("--json", type=Path, default=None, help="also write the result as JSON")
     bench.set_defaults(handler=_command_bench)
 
 
@@ -552,6 +676,52 @@ def _add_paper_parser(commands: argparse._SubParsersAction) -> None:
     )
     paper.add_argument("--quiet", action="store_true", help="no progress bar")
     paper.set_defaults(handler=_command_paper)
+
+
+def _add_calibrate_parser(commands: argparse._SubParsersAction) -> None:
+    calibrate = commands.add_parser(
+        "calibrate",
+        help="calibrate the MPC's relaxation coefficients r (Eq. 22) against the paper's numbers",
+        description="Run the paper's MPC cases (Fig. 7, Fig. 8 with ideal sensing; Table 3 with "
+        "the fused sensors) over a grid of r, score each value by the mean |ln(ours/paper)| "
+        "over the 16 constant/dynamic MPC numbers the paper prints, write the table and "
+        "figures, and print the chosen r (the lowest score among the values of r that keep "
+        "the paper's Fig. 7/8 claims and its Table 3 max-jerk claim in >= 70 % of the seeds).",
+    )
+    calibrate.add_argument(
+        "--out",
+        metavar="DIR",
+        default="results/paper/calibration",
+        help="output folder (default: %(default)s)",
+    )
+    calibrate.add_argument(
+        "--grid",
+        type=_r_grid,
+        default=None,
+        metavar="R,R,...",
+        help="values of r to try, comma-separated (default: 1 down to 0.07)",
+    )
+    calibrate.add_argument(
+        "--seeds",
+        type=int,
+        default=10,
+        metavar="N",
+        help="Table 3 seeds 1..N for the ordering counts; seed 1 is scored (default: 10)",
+    )
+    calibrate.add_argument(
+        "--workers", type=int, default=None, metavar="N", help="worker processes (default: CPUs)"
+    )
+    calibrate.add_argument(
+        "--scenarios",
+        metavar="DIR",
+        default=None,
+        help="folder of the project's scenario files (default: ./scenarios)",
+    )
+    calibrate.add_argument(
+        "--force", action="store_true", help="write into DIR even if another command made it"
+    )
+    calibrate.add_argument("--quiet", action="store_true", help="no progress bar")
+    calibrate.set_defaults(handler=_command_calibrate)
 
 
 def _add_batch_parser(commands: argparse._SubParsersAction) -> None:
@@ -752,6 +922,7 @@ def build_parser() -> argparse.ArgumentParser:
         _add_fusion_figure_parser,
         _add_compare_parser,
         _add_paper_parser,
+        _add_calibrate_parser,
         _add_batch_parser,
         _add_summarize_parser,
         _add_check_parser,
@@ -763,7 +934,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the process exit code."""
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(argv)  # --help ends here, before any heavy import
+    from acc_sumo.scenario import ScenarioError
+    from acc_sumo.traffic.road import NetworkBuildError
+
     try:
         return args.handler(args)
     except (ScenarioError, UserInputError, NetworkBuildError) as error:

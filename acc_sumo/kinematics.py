@@ -22,9 +22,7 @@ def predict_constant_acceleration(
     return x_m + v_mps * dt_s + 0.5 * a_mps2 * dt_s**2, v_mps + a_mps2 * dt_s
 
 
-def predict_until_stop(
-    x_m: float, v_mps: float, a_mps2: float, dt_s: float
-) -> tuple[float, float]:
+def predict_until_stop(x_m: float, v_mps: float, a_mps2: float, dt_s: float) -> tuple[float, float]:
     """Eq. (5) for a road user that cannot reverse: the speed stops at 0 (trapezoidal position,
     exact while the speed stays positive, the stop inside the step approximated)."""
     v_next = max(0.0, v_mps + a_mps2 * dt_s)

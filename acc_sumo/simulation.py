@@ -26,7 +26,8 @@ from acc_sumo.controller import (
     UpperController,
     make_controller,
 )
-from acc_sumo.controller.presets import Weights
+from acc_sumo.controller.mpc import MpcParams
+from acc_sumo.controller.presets import ControllerPreset, Weights
 from acc_sumo.faults import Fault, FaultSchedule
 from acc_sumo.faults.perception import FaultyPerception
 from acc_sumo.metrics import RunContext, run_metrics, sensing_metrics
@@ -34,7 +35,15 @@ from acc_sumo.safety import AebParams, AuthorityParams, SafetyLayer
 from acc_sumo.scenario import Scenario
 from acc_sumo.sensors import PERCEPTIONS, Perception, make_perception
 from acc_sumo.sensors.ideal import InPathParams, in_path_vehicle
-from acc_sumo.signals import HostState, Observation, Timing, TrafficTruth, VehicleTruth
+from acc_sumo.sensors.imu import make_imu
+from acc_sumo.signals import (
+    HostState,
+    Observation,
+    Target,
+    Timing,
+    TrafficTruth,
+    VehicleTruth,
+)
 from acc_sumo.traffic.sumo import GuiOptions, SumoOutputs, SumoTraffic
 from acc_sumo.vehicle.lower_controller import LowerController
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
@@ -83,10 +92,22 @@ class SimulationSettings:
     """SUMO's own outputs to write (``--sumo-output``: FCD, trip info, collisions)."""
     gui: GuiOptions | None = None
     """Watch (or record) the run in sumo-gui (``--gui``); ``None``: headless."""
+    mpc: MpcParams | None = None
+    """MPC parameters instead of the preset's (``acc-sumo calibrate`` varies the relaxation
+    coefficients this way); ``None``: the scenario preset's."""
+    fuzzy_evaluation: str = "table"
+    """How the dynamic MPC evaluates its fuzzy weights: ``table`` (the surfaces tabulated once
+    and interpolated, within 0.1 % of each output's range, ``acc_sumo.controller.fuzzy_table``)
+    or ``exact`` (the Mamdani inference at every step, about 10x slower)."""
 
     def __post_init__(self) -> None:
         if self.sensors not in SENSORS:
             raise ValueError(f"unknown sensors {self.sensors!r}; choose one of {SENSORS}")
+
+    def preset(self, scenario: Scenario) -> ControllerPreset:
+        """The scenario's controller preset, with :attr:`mpc` in place of its MPC if given."""
+        preset = PRESETS[scenario.preset]
+        return preset if self.mpc is None else replace(preset, mpc=self.mpc)
 
     def timing(self, scenario: Scenario) -> Timing:
         """The run's clock: the scenario's control period and this plant sub-step."""
@@ -127,12 +148,13 @@ class RunResult:
 
 def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> UpperController:
     """The upper controller for a scenario's preset and the chosen follow law."""
-    preset = PRESETS[scenario.preset]
+    preset = settings.preset(scenario)
     acc = replace(preset.acc, limit_to_set_speed=settings.limit_to_set_speed)
     options = FollowLawOptions(
         timing=settings.timing(scenario),
         solver=settings.solver,
         constant_weights=settings.constant_weights,
+        fuzzy_evaluation=settings.fuzzy_evaluation,
     )
     return make_controller(settings.controller, preset, options, acc)
 
@@ -140,7 +162,7 @@ def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> U
 def make_safety_layer(scenario: Scenario, settings: SimulationSettings) -> SafetyLayer:
     """The authority profile (``--authority`` > ``[safety] authority`` > the preset's) and the
     AEB (``--aeb`` or ``[safety] aeb``) of a run."""
-    preset = PRESETS[scenario.preset]
+    preset = settings.preset(scenario)
     profile = settings.authority or scenario.safety.authority or preset.authority
     aeb = settings.aeb if settings.aeb is not None else scenario.safety.aeb
     authority = AuthorityParams(profile=profile, paper_bounds_mps2=preset.mpc.u_bounds_mps2)
@@ -161,10 +183,13 @@ class ClosedLoop:
             self.perception = FaultyPerception(self.perception, self.faults, scenario.ego.width_m)
         self.upper = make_upper_controller(scenario, settings)
         self.lower = LowerController(settings.vehicle, settings.lower, settings.actuators, timing)
+        self.imu = make_imu(settings.sensors, scenario.sensors.imu, scenario.seed)
         self.plant = ElectricVehiclePlant(settings.vehicle, settings.actuators, timing)
         self.safety = make_safety_layer(scenario, settings)
         self.in_path = InPathParams(ego_width_m=scenario.ego.width_m)
         self.recorder = TraceRecorder(timing)
+        self.target: Target | None = None
+        """The perception's target of the last step (sumo-gui highlights it)."""
 
     def reset(self) -> PlantState:
         """Every block back to its start; the ego at its scenario position and speed."""
@@ -172,6 +197,7 @@ class ClosedLoop:
         self.upper.reset()
         self.safety.reset()
         self.lower.reset()
+        self.imu.reset()
         ego = self.plant.reset(self.scenario.ego_start_m, self.scenario.ego.speed_mps)
         self.recorder.reset(ego.a_mps2)
         return ego
@@ -183,6 +209,7 @@ class ClosedLoop:
         host = self._host_state(t_s, ego)
         nearest = in_path_vehicle(truth, self.in_path)
         target = self.perception.observe(truth, host)
+        self.target = target
         set_speed, healthy = self.scenario.ego.set_speed_mps, self.perception.healthy(t_s)
         observation = Observation(t_s, host.v_mps, host.a_mps2, set_speed, target, healthy)
         self.upper.inject_fault("qp_failure", self.faults.active("qp_failure", t_s) is not None)
@@ -190,15 +217,18 @@ class ClosedLoop:
         a_des = self.safety.command(truth.t_s, host, a_demand, nearest)
         command = self.lower.step(a_des, host.v_mps, host.a_mps2)
         blocks = (self.upper, self.safety, self.perception)
-        row = self.recorder.record(truth, ego, nearest, (a_demand, a_des), command, blocks)
+        row = self.recorder.record(
+            truth, ego, nearest, (a_demand, a_des), command, blocks, a_meas_mps2=host.a_mps2
+        )
         return command, row
 
     def _host_state(self, t_s: float, ego: PlantState) -> HostState:
-        """What the host's own sensors (IMU, odometry) read: the plant's state, or NaN while a
-        ``host_state_nan`` fault acts."""
+        """What the host's own sensors read: the plant's speed (odometry) and the IMU's
+        acceleration, or NaN while a ``host_state_nan`` fault acts (the IMU keeps sampling)."""
+        a_meas_mps2 = self.imu.read(t_s, ego.a_mps2)
         if self.faults.active("host_state_nan", t_s) is not None:
             return HostState(x_m=ego.x_m, v_mps=math.nan, a_mps2=math.nan)
-        return HostState(x_m=ego.x_m, v_mps=ego.v_mps, a_mps2=ego.a_mps2)
+        return HostState(x_m=ego.x_m, v_mps=ego.v_mps, a_mps2=a_meas_mps2)
 
     def run(self, traffic: SumoTraffic, progress: Callable[[float], None] | None) -> str:
         """Step until the scenario's end, a collision or the road's end; how it ended."""
@@ -207,9 +237,10 @@ class ClosedLoop:
         n_steps = round(self.scenario.duration_s / self.timing.step_s)
         for k in range(n_steps + 1):
             command, row = self.step(truth, ego)
+            traffic.show_target(truth, self.target)
             if progress is not None:
                 progress(truth.t_s)
-            ended_by = self._ended_by(row, ego, last_step=k == n_steps)
+            ended_by = self._ended_by(row, ego, truth, last_step=k == n_steps)
             if ended_by is not None:
                 return ended_by
             deadline.check(truth.t_s)
@@ -217,11 +248,14 @@ class ClosedLoop:
             truth = traffic.step(ego.x_m, ego.v_mps)
         return "duration"
 
-    def _ended_by(self, row: dict, ego: PlantState, last_step: bool) -> str | None:
+    def _ended_by(
+        self, row: dict, ego: PlantState, truth: TrafficTruth, last_step: bool
+    ) -> str | None:
         if row["collision"]:
             return "collision"
-        if ego.x_m >= self.scenario.road.length_m - END_OF_ROAD_MARGIN_M:
-            return "end_of_road"
+        end = _end_of_way(self.scenario, ego.x_m, truth)
+        if end is not None:
+            return end
         return "duration" if last_step else None
 
     def metrics(self, trace: pd.DataFrame, ended_by: str, wall_time_s: float) -> dict:
@@ -231,7 +265,7 @@ class ClosedLoop:
             step_s=self.timing.step_s,
             set_speed_mps=scenario.ego.set_speed_mps,
             vehicle=settings.vehicle,
-            mpc=PRESETS[scenario.preset].mpc,
+            mpc=settings.preset(scenario).mpc,
         )
         return {
             **run_metrics(trace, context),
@@ -294,8 +328,9 @@ class SumoPeerLoop:
                 progress(truth.t_s)
             if row["collision"]:
                 return "collision"
-            if truth.x_ego_m >= self.scenario.road.length_m - END_OF_ROAD_MARGIN_M:
-                return "end_of_road"
+            end = _end_of_way(self.scenario, truth.x_ego_m, truth)
+            if end is not None:
+                return end
             if k == n_steps:
                 return "duration"
             deadline.check(truth.t_s)
@@ -317,6 +352,14 @@ class SumoPeerLoop:
         }
 
 
+def _end_of_way(scenario: Scenario, x_ego_m: float, truth: TrafficTruth) -> str | None:
+    """``end_of_route`` when the ego is within :data:`END_OF_ROAD_MARGIN_M` of its route's end
+    (a ``[sumo]`` set-up), ``end_of_road`` when it is that close to the generated road's end."""
+    if scenario.sumo is not None:
+        return "end_of_route" if truth.route_left_m <= END_OF_ROAD_MARGIN_M else None
+    return "end_of_road" if x_ego_m >= scenario.road.length_m - END_OF_ROAD_MARGIN_M else None
+
+
 class _Rows:
     """Rows of a tidy trace, one per control step, and the ego acceleration of the last one
     (for the jerk column)."""
@@ -324,6 +367,7 @@ class _Rows:
     def reset(self, a_start_mps2: float) -> None:
         self.rows: list[dict] = []
         self._a_previous = a_start_mps2
+        self._a_meas_previous: float | None = None
 
     def table(self) -> pd.DataFrame:
         return pd.DataFrame(self.rows)
@@ -413,9 +457,14 @@ class TraceRecorder(_Rows):
         demand_and_command: tuple[float, float],
         command: ActuatorCommand,
         blocks: tuple[UpperController, SafetyLayer, Perception],
+        a_meas_mps2: float | None = None,
     ) -> dict:
         """Append and return the row at ``truth.t_s``: true world (``target``: the true in-path
-        road user), the upper controller's demand and the command passed on, actuators."""
+        road user), the upper controller's demand and the command passed on, actuators, and the
+        IMU's acceleration ``a_meas_mps2`` (default: the true one) with its jerk (0 on the first
+        row, like the true jerk from the steady start)."""
+        a_meas = ego.a_mps2 if a_meas_mps2 is None else a_meas_mps2
+        a_meas_previous = a_meas if self._a_meas_previous is None else self._a_meas_previous
         upper, safety, perception = blocks
         a_demand, a_des = demand_and_command
         row = {
@@ -425,6 +474,8 @@ class TraceRecorder(_Rows):
             "v_ego_mps": ego.v_mps,
             "a_ego_mps2": ego.a_mps2,
             "jerk_mps3": (ego.a_mps2 - self._a_previous) / self.timing.step_s,
+            "a_ego_meas_mps2": a_meas,
+            "jerk_meas_mps3": (a_meas - a_meas_previous) / self.timing.step_s,
             "a_demand_mps2": a_demand,
             "a_des_mps2": a_des,
             **_target_columns(target),
@@ -439,6 +490,7 @@ class TraceRecorder(_Rows):
         }
         self.rows.append(row)
         self._a_previous = ego.a_mps2
+        self._a_meas_previous = a_meas
         return row
 
 

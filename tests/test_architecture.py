@@ -72,9 +72,7 @@ def _edges() -> dict[str, set[str]]:
     edges: dict[str, set[str]] = {}
     for path in _modules():
         unit = _unit(path)
-        targets = {
-            name.split(".")[1] for name in _imports(path) if name.startswith("acc_sumo.")
-        }
+        targets = {name.split(".")[1] for name in _imports(path) if name.startswith("acc_sumo.")}
         known = {t for t in targets if (PACKAGE / t).is_dir() or (PACKAGE / f"{t}.py").exists()}
         edges.setdefault(unit, set()).update(known - {unit})
     return edges

@@ -79,6 +79,8 @@ class FailSafe:
             target = None
         if target is not None:
             self._last_target = target
+        if target is observation.target:  # kept: the observation itself (no copy per step)
+            return observation
         return replace(observation, target=target)
 
     def _is_stale(self, t_s: float, target: Target) -> bool:

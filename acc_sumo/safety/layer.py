@@ -11,9 +11,7 @@ class SafetyLayer:
     """``command(t, host, demand, nearest)``: the upper controller's demand -> the command the
     lower controller gets (authority limits, then the AEB's braking when lower)."""
 
-    def __init__(
-        self, authority: AuthorityParams, aeb: AebParams | None, timing: Timing
-    ) -> None:
+    def __init__(self, authority: AuthorityParams, aeb: AebParams | None, timing: Timing) -> None:
         self.authority = Authority(authority, timing)
         self.aeb = EmergencyBraking(aeb) if aeb is not None else None
 

@@ -1,4 +1,5 @@
-"""Benchmark of one MPC step per QP back-end (``acc-sumo bench``).
+"""Benchmarks: one MPC step per QP back-end (``acc-sumo bench``) and every block of the closed
+loop against SUMO alone (``acc-sumo bench --loop``, :func:`benchmark_loop`).
 
 One step is what the closed loop pays every control period: the weights change, the QP of
 Eq. (24) is assembled, the back-end is updated and solved (:meth:`MpcFollowLaw.step`). States are
@@ -9,15 +10,23 @@ optimum from Clarabel (interior point, tight tolerances; a run-time dependency).
 
 from __future__ import annotations
 
+import json
+import math
 import time
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 import scipy.sparse as sp
 
+from acc_sumo.controller import SUMO_PEERS
 from acc_sumo.controller.base import FollowState
 from acc_sumo.controller.mpc import MpcFollowLaw, MpcParams, QpData
 from acc_sumo.controller.qp import BACKENDS
+from acc_sumo.scenario import Scenario
+from acc_sumo.simulation import END_OF_ROAD_MARGIN_M, ClosedLoop, SimulationSettings
+from acc_sumo.traffic.sumo import SumoTraffic
 
 STATE_RANGES = {
     "dd_m": (-30.0, 30.0),
@@ -135,5 +144,321 @@ def main(n_states: int = 2000, seed: int = 0) -> None:
     print(f"exact reference (Clarabel) failed on {failed} of {n_states} states")
 
 
-if __name__ == "__main__":
-    main()
+# --- acc-sumo bench --loop: every block of the closed loop against SUMO alone -----------------
+
+LOOP_BLOCKS = (
+    "imu",
+    "radar",
+    "camera",
+    "preprocess",
+    "fusion",
+    "fuzzy",
+    "qp_assembly",
+    "qp_solve",
+    "safety",
+    "lower",
+    "plant",
+    "trace",
+    "sumo_step",
+)
+"""The leaf blocks timed in the closed loop, in the order of Fig. 1 (``qp_solve`` is the primary
+back-end's update + solve; every other back-end is timed as a shadow, see
+:func:`benchmark_loop`)."""
+
+
+class BlockTimer:
+    """Per-control-step wall time of named blocks, by wrapping bound methods of one run's
+    objects with ``perf_counter_ns`` (the classes are untouched: nothing is paid outside a
+    benchmark). A block called several times in a step (both preprocessing chains) is summed;
+    a step that does not call it (a camera cycle skipped at 15 Hz) counts 0."""
+
+    def __init__(self) -> None:
+        self.steps: dict[str, list[int]] = {}
+        self._open: dict[str, int] = {}
+        self.shadows: _ShadowSolves | None = None
+        """Other QP back-ends solving each step's QPs after it (MPC follow laws only)."""
+
+    def wrap(self, owner: Any, attribute: str, block: str) -> None:
+        """Replace ``owner.attribute`` (a callable) by a timed call adding to ``block``."""
+        original = getattr(owner, attribute)
+        clock, totals = time.perf_counter_ns, self._open
+
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            start = clock()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                totals[block] = totals.get(block, 0) + clock() - start
+
+        setattr(owner, attribute, timed)
+
+    def add(self, block: str, elapsed_ns: int) -> None:
+        """Add a time measured outside :meth:`wrap` to ``block`` of the current step."""
+        self._open[block] = self._open.get(block, 0) + elapsed_ns
+
+    def end_step(self, blocks: tuple[str, ...]) -> None:
+        """Close the current step: one sample per block of ``blocks`` (0 if not called)."""
+        n_done = len(self.steps["whole_step"]) if "whole_step" in self.steps else 0
+        for block in {*blocks, *self._open, *self.steps}:
+            samples = self.steps.setdefault(block, [0] * n_done)  # a block seen late: 0 before
+            samples.append(self._open.get(block, 0))
+        self._open.clear()  # in place: the wrappers hold this dict
+
+
+def _instrument(loop: ClosedLoop, traffic: SumoTraffic, timer: BlockTimer) -> tuple[str, ...]:
+    """Wrap the blocks of one closed loop; the leaf blocks present (no MPC: no QP blocks)."""
+    perception = getattr(loop.perception, "inner", loop.perception)
+    present = ["safety", "lower", "plant", "trace", "sumo_step"]
+    if hasattr(loop, "imu"):
+        timer.wrap(loop.imu, "read", "imu")
+        present.append("imu")
+    if hasattr(perception, "radar"):  # radar + camera fusion (not the ideal sensor)
+        timer.wrap(perception.radar.model, "measure", "radar")
+        timer.wrap(perception.camera.model, "measure", "camera")
+        timer.wrap(perception.radar.preprocessor, "update", "preprocess")
+        timer.wrap(perception.camera.preprocessor, "update", "preprocess")
+        timer.wrap(perception.fusion, "update", "fusion")
+        present += ["radar", "camera", "preprocess", "fusion"]
+    timer.wrap(loop.perception, "observe", "perception_total")
+    timer.wrap(loop.upper, "step", "upper_total")  # modes, ACC logic and the follow law
+    law = loop.upper.follow_law
+    if isinstance(law, MpcFollowLaw):
+        timer.wrap(law, "weights", "fuzzy")
+        timer.wrap(law.problem, "qp", "qp_assembly")
+        timer.shadows = _ShadowSolves(law, timer)
+        present += ["fuzzy", "qp_assembly", "qp_solve"]
+    timer.wrap(loop.safety, "command", "safety")
+    timer.wrap(loop.lower, "step", "lower")
+    timer.wrap(loop.plant, "step", "plant")
+    timer.wrap(loop.recorder, "record", "trace")
+    timer.wrap(traffic, "step", "sumo_step")
+    timer.wrap(traffic, "_truth", "sumo_truth")  # inside sumo_step: SUMO's answers read back
+    return tuple(b for b in LOOP_BLOCKS if b in present)
+
+
+class _ShadowSolves:
+    """The primary back-end's update + solve timed as ``qp_solve``; every other back-end solves
+    the same QPs after the step (``qp_solve_<name>_shadow``, its own warm-started workspace,
+    its answer discarded), so the run is the primary's and the whole step excludes them."""
+
+    def __init__(self, law: MpcFollowLaw, timer: BlockTimer) -> None:
+        self.timer, self.primary = timer, law.backend_names[0]
+        self.backends: dict[str, Any] = {name: None for name in BACKENDS if name != self.primary}
+        self.pending: list[QpData] = []
+        original = law._solve_with
+
+        def solve_with(name: str, data: QpData) -> Any:
+            start = time.perf_counter_ns()
+            solution = original(name, data)
+            block = "qp_solve" if name == self.primary else f"qp_solve_{name}_fallback"
+            timer.add(block, time.perf_counter_ns() - start)
+            if name == self.primary:
+                self.pending.append(data)
+            return solution
+
+        law._solve_with = solve_with  # type: ignore[method-assign]
+
+    def run(self) -> None:
+        """Solve this step's QPs with every other back-end, timed."""
+        for data in self.pending:
+            for name, backend in self.backends.items():
+                start = time.perf_counter_ns()
+                if backend is None:
+                    backend = self.backends[name] = BACKENDS[name]()
+                    backend.setup(*data)
+                else:
+                    backend.update(P=data.P, q=data.q, l=data.l, u=data.u)
+                backend.solve()
+                self.timer.add(f"qp_solve_{name}_shadow", time.perf_counter_ns() - start)
+        self.pending.clear()
+
+
+def _closed_loop_run(
+    scenario: Scenario, settings: SimulationSettings, max_steps: int | None
+) -> tuple[BlockTimer, tuple[str, ...], list[tuple[float, float]], str]:
+    """One instrumented closed-loop run (as :meth:`ClosedLoop.run`, no deadline or progress);
+    the timer, the leaf blocks, the ego's ``(x, v)`` sent to SUMO each step, and the backend."""
+    loop, timer = ClosedLoop(scenario, settings), BlockTimer()
+    traffic = SumoTraffic(scenario, settings.network_cache_dir)
+    clock, moves = time.perf_counter_ns, []
+    n_steps = _n_steps(scenario, max_steps)
+    with traffic:
+        truth, ego = traffic.start(), loop.reset()
+        blocks = _instrument(loop, traffic, timer)  # after reset: it makes new sensor chains
+        for k in range(n_steps):
+            start = clock()
+            command, row = loop.step(truth, ego)
+            ended = row["collision"] or ego.x_m >= scenario.road.length_m - END_OF_ROAD_MARGIN_M
+            if not ended and k < n_steps - 1:
+                ego = loop.plant.step(command)
+                truth = traffic.step(ego.x_m, ego.v_mps)
+                moves.append((ego.x_m, ego.v_mps))
+            timer.add("whole_step", clock() - start)
+            if timer.shadows is not None:
+                timer.shadows.run()
+            timer.end_step((*blocks, "whole_step"))
+            if ended:
+                break
+    return timer, blocks, moves, timer.shadows.primary if timer.shadows is not None else ""
+
+
+def _n_steps(scenario: Scenario, max_steps: int | None) -> int:
+    """Control steps of the scenario (its duration), at most ``max_steps``."""
+    n_steps = round(scenario.duration_s / scenario.step_s) + 1
+    return n_steps if max_steps is None else min(n_steps, max_steps)
+
+
+def _sumo_only_run(
+    scenario: Scenario, settings: SimulationSettings, moves: list[tuple[float, float]]
+) -> tuple[list[int], list[int]]:
+    """SUMO alone, the baseline: the same scenario and vehicles, the ego moved to the closed
+    loop's positions step by step, nothing else of ours; ns per ``SumoTraffic.step`` and, of
+    it, per truth read.
+
+    The baseline step is the loop's ``sumo_step`` call for call: the same scripted speeds and
+    lane changes, the ego put where the plant was, SUMO's step, and the same truth read back
+    (every vehicle's position, lane, speed and acceleration, collisions, time). What differs is
+    what runs between two steps: nothing here, about half a millisecond of Python and numpy in
+    the loop, which evicts SUMO's code and data from the CPU caches, so the same SUMO step takes
+    3-4 times as long in the loop (20 -> 80 microseconds on the Fig. 7 cut-in on a 2-core
+    machine; a baseline that sorts 1.6 MB of numbers between its steps is as slow)."""
+    samples, truth = [], BlockTimer()
+    with SumoTraffic(scenario, settings.network_cache_dir) as traffic:
+        traffic.start()
+        truth.wrap(traffic, "_truth", "sumo_truth")
+        for x_m, v_mps in moves:
+            start = time.perf_counter_ns()
+            traffic.step(x_m, v_mps)
+            samples.append(time.perf_counter_ns() - start)
+            truth.end_step(("sumo_truth",))
+    return samples, truth.steps.get("sumo_truth", [])
+
+
+def _sumo_peer_run(
+    scenario: Scenario, settings: SimulationSettings, n_steps: int, peer: str = "sumo-acc"
+) -> list[int]:
+    """SUMO alone with the ego on SUMO's own ACC model (the peer a SUMO user would run): ns
+    per ``SumoTraffic.step`` until the scenario's end, a collision or the road's end."""
+    samples = []
+    with SumoTraffic(scenario, settings.network_cache_dir, SUMO_PEERS[peer]) as traffic:
+        truth = traffic.start()
+        for _ in range(n_steps - 1):
+            if truth.collisions or truth.x_ego_m >= scenario.road.length_m - END_OF_ROAD_MARGIN_M:
+                break
+            start = time.perf_counter_ns()
+            truth = traffic.step()
+            samples.append(time.perf_counter_ns() - start)
+    return samples
+
+
+def _stats(samples_ns: list[int], whole_mean_ns: float) -> dict[str, float]:
+    """Median, p99 and mean over all steps in microseconds, the share of the whole step's mean,
+    and the median over the steps that ran the block (``median_run_us``: the MPC only runs in
+    follow mode, the camera in 2 of 3 steps) with the fraction of such steps (``ran``)."""
+    us = np.asarray(samples_ns, dtype=float) / 1e3
+    if us.size == 0:
+        return dict.fromkeys(
+            ("median_us", "p99_us", "mean_us", "share", "median_run_us", "ran"), math.nan
+        )
+    ran = us[us > 0.0]
+    return {
+        "median_us": float(np.median(us)),
+        "p99_us": float(np.percentile(us, 99)),
+        "mean_us": float(us.mean()),
+        "share": float(us.mean() * 1e3 / whole_mean_ns),
+        "median_run_us": float(np.median(ran)) if ran.size else math.nan,
+        "ran": float(ran.size / us.size),
+    }
+
+
+def benchmark_loop(
+    scenario: Scenario, settings: SimulationSettings | None = None, max_steps: int | None = None
+) -> dict[str, Any]:
+    """Time every block of one closed-loop run, then SUMO alone twice, in one process.
+
+    Returns the JSON of ``acc-sumo bench --loop``: ``blocks`` (per block: ``median_us``,
+    ``p99_us``, ``mean_us``, ``share`` of the whole step's mean). The leaf blocks
+    (:data:`LOOP_BLOCKS`) and ``rest`` (the glue between them: in-path truth, observation,
+    mode logic) add up to ``whole_step``; the sums ``perception_total`` (sensors, preprocessing,
+    fusion, scene set-up), ``upper_total`` (mode logic and follow law) and ``mpc_step`` (fuzzy +
+    QP assembly + solve) overlap them; ``qp_solve_<backend>_shadow`` is another back-end on the
+    same QPs, outside the whole step; ``sumo_truth`` is the part of ``sumo_step`` that reads
+    SUMO's answers back. Then ``sumo_only`` (the baseline: same vehicles, the ego replayed, the
+    same truth read: :func:`_sumo_only_run` says why it is faster than the loop's
+    ``sumo_step``) and ``sumo_only_truth`` (its truth reads), ``sumo_acc_peer``,
+    ``ratio_to_sumo_only`` (medians of the whole step and the baseline step) and
+    ``real_time_factor`` (the control period over the whole step's mean).
+    """
+    settings = settings or SimulationSettings(controller="dynamic")
+    timer, leaves, moves, backend = _closed_loop_run(scenario, settings, max_steps)
+    steps = timer.steps
+    if {"fuzzy", "qp_assembly", "qp_solve"} <= set(steps):
+        mpc = zip(*(steps[b] for b in ("fuzzy", "qp_assembly", "qp_solve")), strict=True)
+        steps["mpc_step"] = [sum(t) for t in mpc]
+    whole = steps["whole_step"]
+    steps["rest"] = [w - sum(t) for w, *t in zip(whole, *(steps[b] for b in leaves), strict=True)]
+    whole_mean_ns = float(np.mean(whole))
+    extra = sorted(b for b in steps if b not in (*leaves, "whole_step", "rest"))
+    blocks = {b: _stats(steps[b], whole_mean_ns) for b in (*leaves, *extra, "rest", "whole_step")}
+    sumo_only_ns, sumo_only_truth_ns = _sumo_only_run(scenario, settings, moves)
+    sumo_only = _stats(sumo_only_ns, whole_mean_ns)
+    peer = _stats(_sumo_peer_run(scenario, settings, len(whole)), whole_mean_ns)
+    return {
+        "scenario": scenario.title,
+        "controller": settings.controller,
+        "sensors": settings.sensors,
+        "qp_backend": backend,
+        "step_s": scenario.step_s,
+        "steps": len(whole),
+        "blocks": blocks,
+        "sumo_only": sumo_only,
+        "sumo_only_truth": _stats(sumo_only_truth_ns, whole_mean_ns),
+        "sumo_acc_peer": peer,
+        "ratio_to_sumo_only": blocks["whole_step"]["median_us"] / sumo_only["median_us"],
+        "real_time_factor": scenario.step_s * 1e6 / blocks["whole_step"]["mean_us"],
+        "sumo_acc_peer_real_time_factor": scenario.step_s * 1e6 / peer["mean_us"],
+    }
+
+
+def loop_table(result: dict[str, Any]) -> str:
+    """The printed table of :func:`benchmark_loop`: one line per block, then SUMO alone."""
+    lines = [
+        f"closed-loop step, {result['scenario']} ({result['steps']} steps of "
+        f"{result['step_s']:g} s; {result['controller']}, sensors {result['sensors']}"
+        + (f", QP {result['qp_backend']}" if result["qp_backend"] else "")
+        + "):",
+        f"{'block':<26}{'median us':>10}{'p99 us':>10}{'mean us':>10}{'share':>8}"
+        f"{'median when run':>17}{'ran':>7}",
+    ]
+    rows = [*result["blocks"].items(), ("SUMO only (baseline)", result["sumo_only"])]
+    if "sumo_only_truth" in result:
+        rows.append(("SUMO only: truth reads", result["sumo_only_truth"]))
+    rows.append(("SUMO only, ego sumo-acc", result["sumo_acc_peer"]))
+    for name, stats in rows:
+        share = "" if "SUMO" in name else f"{stats['share']:.1%}"
+        lines.append(
+            f"{name:<26}{stats['median_us']:>10.1f}{stats['p99_us']:>10.1f}"
+            f"{stats['mean_us']:>10.1f}{share:>8}{stats['median_run_us']:>17.1f}"
+            f"{stats['ran']:>7.0%}"
+        )
+    lines.append(
+        f"whole step / SUMO-only step (medians): {result['ratio_to_sumo_only']:.1f}x; "
+        f"real-time factor {result['real_time_factor']:.0f}x "
+        f"(SUMO with sumo-acc: {result['sumo_acc_peer_real_time_factor']:.0f}x)"
+    )
+    return "\n".join(lines)
+
+
+def main_loop(
+    scenario: Scenario,
+    settings: SimulationSettings,
+    max_steps: int | None = None,
+    json_path: Path | None = None,
+) -> dict[str, Any]:
+    """``acc-sumo bench --loop``: print the table, write the JSON if asked; the result."""
+    result = benchmark_loop(scenario, settings, max_steps)
+    print(loop_table(result))
+    if json_path is not None:
+        json_path.parent.mkdir(parents=True, exist_ok=True)
+        json_path.write_text(json.dumps(result, indent=2) + "\n")
+    return result

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import importlib.metadata
 import os
 import shutil
 import subprocess
@@ -81,9 +82,7 @@ def build_network(road: RoadSpec, cache_dir: Path | None = None) -> Path:
     nodes, edges = plain_xml(road)
     binary = netconvert_binary()
     options = ["--no-turnarounds", "true", "--offset.disable-normalization", "true"]
-    key_text = "\n".join(
-        [NETWORK_FORMAT_VERSION, *_tool_version(binary), nodes, edges, *options]
-    )
+    key_text = "\n".join([NETWORK_FORMAT_VERSION, *_tool_version(binary), nodes, edges, *options])
     key = hashlib.sha256(key_text.encode()).hexdigest()[:16]
     target = cache_dir / f"highway-{key}.net.xml"
     if is_complete_network(target):
@@ -101,9 +100,30 @@ def build_network(road: RoadSpec, cache_dir: Path | None = None) -> Path:
 
 @functools.cache
 def _tool_version(binary: str) -> tuple[str, ...]:
-    """netconvert's version line, asked once per process (part of the cache key)."""
+    """netconvert's version line (part of the cache key), once per process.
+
+    The ``eclipse-sumo`` wheel's netconvert prints ``Eclipse SUMO netconvert <version>`` with
+    the wheel's own version (checked for 1.28.0), so that line is made from the installed
+    package's metadata: asking the binary costs a subprocess, about 85 ms of every run's
+    start-up. Any other netconvert (``PATH``, a source build) is asked.
+    """
+    packaged = _packaged_version(binary)
+    if packaged is not None:
+        return (f"Eclipse SUMO netconvert {packaged}",)
     result = subprocess.run([binary, "--version"], capture_output=True, text=True, check=False)
     return tuple(result.stdout.splitlines()[:1])
+
+
+def _packaged_version(binary: str) -> str | None:
+    """The ``eclipse-sumo`` wheel's version if ``binary`` is that wheel's netconvert."""
+    try:
+        import sumo  # the eclipse-sumo wheel
+
+        wheel_binary = Path(sumo.SUMO_HOME) / "bin" / "netconvert"
+        version = importlib.metadata.version("eclipse-sumo")
+    except (ImportError, importlib.metadata.PackageNotFoundError):
+        return None
+    return version if Path(binary) == wheel_binary else None
 
 
 def is_complete_network(path: Path) -> bool:

@@ -38,8 +38,7 @@ def test_a_target_lost_in_the_path_caps_cruise_then_needs_a_confirmed_clear_path
     failsafe = FailSafe()
     failsafe.screen(_obs(0.0, Target(gap_m=24.0, v_lead_mps=20.0, lateral_m=0.1)))
     caps = [
-        failsafe.cruise_cap(_obs(1.0 + 0.1 * k, ok=k >= 40), left_follow=k == 0)
-        for k in range(60)
+        failsafe.cruise_cap(_obs(1.0 + 0.1 * k, ok=k >= 40), left_follow=k == 0) for k in range(60)
     ]
     assert caps[0] == -0.5 and caps[29] == -0.5  # slow gently for 3 s
     assert caps[30:49] == [0.0] * 19  # then hold: sensors unhealthy, then clear for < 1 s

@@ -22,9 +22,7 @@ def test_paper_profile_passes_every_demand_and_counts_beyond_eq20():
     [(0.0, -5.0, 4.0), (5.0, -5.0, 4.0), (12.5, -4.25, 3.0), (20.0, -3.5, 2.0), (35.0, -3.5, 2.0)],
 )
 def test_production_bounds_follow_iso_15622_with_speed(v_mps, a_min, a_max):
-    assert AuthorityParams(profile="production").bounds_mps2(v_mps) == pytest.approx(
-        (a_min, a_max)
-    )
+    assert AuthorityParams(profile="production").bounds_mps2(v_mps) == pytest.approx((a_min, a_max))
 
 
 def test_production_clips_and_rate_limits_the_command():

@@ -1,19 +1,22 @@
-"""Where a batch's runs go: a local pool of ``spawn`` processes, or a Dask cluster.
+"""Where a batch's runs go: a local pool of worker processes, or a Dask cluster.
 
 libsumo holds one simulation per process, so parallel runs need worker *processes*: a local
-pool of ``spawn`` processes, one pipe each (libsumo's state must not be forked), or Dask
-workers (give them one thread each; a lock in :func:`~acc_sumo.studies.batch.worker.run_one`
-serialises the runs of a worker that has more, so extra threads only idle). Either way each row
-is handed to ``store`` as its run finishes, in completion order.
+pool of processes, one pipe each (forked from the batch process on Linux while it runs no SUMO,
+else spawned: :func:`start_method`; a running libsumo must not be forked), or Dask workers
+(give them one thread each; a lock in :func:`~acc_sumo.studies.batch.worker.run_one` serialises
+the runs of a worker that has more, so extra threads only idle). Either way each row is handed
+to ``store`` as its run finishes, in completion order.
 """
 
 from __future__ import annotations
 
 import contextlib
+import gc
 import multiprocessing
 import os
 import signal
 import sys
+import threading
 import time
 from collections import Counter, deque
 from collections.abc import Callable, Sequence
@@ -80,7 +83,7 @@ def run_batch(
     """Run ``specs`` on worker processes, storing each row in ``out/runs`` as it finishes.
 
     ``scheduler`` (a Dask scheduler address such as ``"tcp://host:8786"``, or a
-    ``distributed.Client``) runs them on a Dask cluster, else a local spawn process pool of
+    ``distributed.Client``) runs them on a Dask cluster, else a local process pool of
     ``workers`` processes (default: the CPU count) does. Failed runs are stored, not raised.
     ``progress`` is told the runs done and the counts by status. Rebuilds
     ``out/results.parquet`` at the end, also when interrupted. Holds ``out``'s lock file
@@ -160,7 +163,7 @@ class _Worker:
 
 
 def run_local(todo: Sequence[RunSpec], traces_dir: str | None, workers: int, store: Store) -> None:
-    """A local pool of ``spawn`` worker processes (a forked libsumo would share its state).
+    """A local pool of worker processes (forked or spawned: :func:`start_method`).
 
     Each worker runs one spec at a time, handed to it over a pipe when it is free, so the runs
     in flight are exactly the specs the workers hold. A worker that dies loses only its own
@@ -198,20 +201,25 @@ class _LocalPool:
 
     def _start(self) -> _Worker:
         """A new worker process (SIGINT blocked while it starts, so a Ctrl-C is the batch's)."""
-        context = multiprocessing.get_context("spawn")
+        method = start_method()
+        context = multiprocessing.get_context(method)
         mine, theirs = context.Pipe()
-        process = context.Process(
-            target=serve,
-            args=(theirs, os.getpid(), self.traces_dir),
-            name="acc-sumo-worker",
-            daemon=True,
-        )
+        if method == "fork":  # the child need not import anything: it starts at once
+            target: Callable[..., None] = _serve_forked
+            args: tuple = (theirs, os.getpid(), self.traces_dir, [w.conn for w in self.workers])
+        else:
+            target, args = serve, (theirs, os.getpid(), self.traces_dir)
+        process = context.Process(target=target, args=args, name="acc-sumo-worker", daemon=True)
         block = hasattr(signal, "pthread_sigmask")
         if block:
             signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        if method == "fork":  # the copy's collector skips what it inherits (no copy-on-write)
+            gc.freeze()
         try:
             process.start()
         finally:
+            if method == "fork":
+                gc.unfreeze()
             if block:
                 signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
             theirs.close()
@@ -273,6 +281,42 @@ class _LocalPool:
             if worker.process.is_alive():
                 worker.process.kill()
                 worker.process.join(1.0)
+
+
+def start_method() -> str:
+    """How local workers start: ``fork`` on Linux when it is safe, else ``spawn``.
+
+    A spawned worker starts a new interpreter and imports the whole stack (pydantic scenario
+    models, pandas, scipy, the controllers and sensors): about 1.5 s of a 2-core machine per
+    worker, paid again by each replacement, which kept 2 workers at 1.5-1.7x one on a sweep of
+    30 short runs. A forked worker is a copy of this process, which has imported all of that
+    already (:mod:`~acc_sumo.studies.batch.worker`), and is ready in milliseconds. Forking is
+    safe only while this process runs no SUMO simulation (libsumo's state would be shared) and
+    no other thread (a lock held by one would stay held in the copy); otherwise, and off Linux,
+    ``spawn``. A worker's runs are the same either way: each builds its scenario, controllers
+    and SUMO afresh."""
+    if not sys.platform.startswith("linux") or threading.active_count() > 1:
+        return "spawn"
+    from acc_sumo.traffic import sumo
+
+    return "spawn" if sumo.simulation_running() else "fork"
+
+
+def _serve_forked(
+    conn: Connection, parent_pid: int, traces_dir: str | None, inherited: list[Connection]
+) -> None:
+    """:func:`~acc_sumo.studies.batch.worker.serve` in a forked worker. It first puts back the
+    default action of every signal the batch process handles in Python (SIGTERM, which stops a
+    batch like a Ctrl-C, must end a worker quietly, as it ends a spawned one) and closes its
+    copies of the batch process's ends of the other workers' pipes."""
+    for signum in signal.valid_signals():
+        with contextlib.suppress(OSError, ValueError):
+            if callable(signal.getsignal(signum)):
+                signal.signal(signum, signal.SIG_DFL)
+    for other in inherited:
+        with contextlib.suppress(OSError):
+            other.close()
+    serve(conn, parent_pid, traces_dir)
 
 
 def _exit_text(worker: _Worker) -> str:

@@ -113,7 +113,10 @@ def _simulate(
     try:
         scenario = parse_scenario(spec.scenario_data, Path(spec.scenario_path))
         settings = SimulationSettings(
-            controller=spec.controller, sensors=spec.sensors, timeout_s=spec.timeout_s
+            controller=spec.controller,
+            sensors=spec.sensors,
+            timeout_s=spec.timeout_s,
+            mpc=getattr(spec, "mpc", None),
         )
         result = run_scenario(scenario, settings, on_step)
         metrics = dict(result.metrics)

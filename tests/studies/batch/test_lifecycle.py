@@ -149,9 +149,7 @@ def start_batch(sweep: Path, out: Path) -> subprocess.Popen:
     return child
 
 
-def stop_and_check_workers(
-    child: subprocess.Popen, out: Path, signum: int, group: bool
-) -> str:
+def stop_and_check_workers(child: subprocess.Popen, out: Path, signum: int, group: bool) -> str:
     """Send ``signum`` (to the whole process group, as a terminal's Ctrl-C does, or to the
     batch process alone); every process below it must be gone within WORKER_DEATH_S. Returns
     the batch's stderr."""
