@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -82,7 +81,7 @@ def _prepare_out_dir(
 def _command_run(args: argparse.Namespace) -> int:
     from acc_sumo.scenario import load_scenario
     from acc_sumo.simulation import SimulationSettings, run_scenario
-    from acc_sumo.studies.output import portable_path
+    from acc_sumo.studies.output import copy_scenario, portable_path
     from acc_sumo.traffic.sumo import SumoOutputs
 
     scenario = load_scenario(args.scenario)
@@ -129,9 +128,7 @@ def _command_run(args: argparse.Namespace) -> int:
     source = {"scenario_file": portable_path(args.scenario, Path.cwd(), out)}
     metrics = {**source, **result.metrics}
     result.write(out, source)
-    copy = out / "scenario.toml"
-    if not (copy.exists() and copy.samefile(args.scenario)):
-        shutil.copyfile(args.scenario, copy)
+    copy_scenario(args.scenario, out / "scenario.toml")
     _print_sumo_warnings(result.sumo_log, out)
     if not args.quiet:
         _print_summary(metrics, out)

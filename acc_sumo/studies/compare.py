@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
 import sys
 import traceback
 from dataclasses import dataclass, field, replace
@@ -29,7 +28,7 @@ import pandas as pd
 from acc_sumo.metrics import METRIC_INFO, SUMMARY_KEYS
 from acc_sumo.scenario import Scenario, load_scenario
 from acc_sumo.simulation import RunResult, SimulationSettings, run_scenario
-from acc_sumo.studies.output import portable_path
+from acc_sumo.studies.output import copy_scenario, portable_path
 from acc_sumo.studies.progress import Progress
 
 PAPER_SENSING: dict[str, str] = {"simulation": "ideal", "experiment": "fusion"}
@@ -345,7 +344,7 @@ def _write_tables(comparisons: dict[str, ScenarioComparison], out_dir: Path | No
     summary_rows: list[dict] = []
     for comparison in comparisons.values():
         comparison.directory.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(comparison.scenario_file, comparison.directory / "scenario.toml")
+        copy_scenario(comparison.scenario_file, comparison.directory / "scenario.toml")
         table = comparison_table(comparison.runs)
         comparison.table = table
         table.to_csv(comparison.csv_path, index=False)

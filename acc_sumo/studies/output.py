@@ -15,6 +15,8 @@ machine.
 from __future__ import annotations
 
 import os
+import re
+import tomllib
 from pathlib import Path
 
 MARKER_FILE = ".acc-sumo"
@@ -100,3 +102,54 @@ def portable_path(path: str | os.PathLike[str], *bases: str | os.PathLike[str]) 
         return Path(os.path.relpath(target, roots[-1])).as_posix()
     except ValueError:  # another drive (Windows)
         return target.as_posix()
+
+
+_SUMO_PATH_KEY = re.compile(r"^(\s*(?:config|net|routes)\s*=\s*)(.*)$")
+_QUOTED = re.compile(r'"([^"\\]*)"')
+
+
+def copy_scenario(source: str | os.PathLike[str], copy: Path) -> None:
+    """Copy a scenario file into a results folder so that the copy still runs: the paths of a
+    ``[sumo]`` table (relative to the scenario file) are rewritten relative to the copy.
+
+    The rest of the file is copied as it is (comments included); a table that cannot be
+    rewritten line by line (a path split over lines, escapes in it) is copied unchanged."""
+    source, copy = Path(source), Path(copy)
+    if copy.exists() and copy.samefile(source):
+        return
+    text = source.read_text()
+    lines, in_sumo = [], False
+    for line in text.splitlines(keepends=True):
+        stripped = line.strip()
+        if stripped.startswith("["):
+            in_sumo = stripped.split("#")[0].strip() == "[sumo]"
+        match = _SUMO_PATH_KEY.match(line) if in_sumo else None
+        if match is not None:
+            value = _QUOTED.sub(
+                lambda m: '"' + _moved(m.group(1), source.parent, copy.parent) + '"',
+                match.group(2),
+            )
+            line = match.group(1) + value + ("\n" if line.endswith("\n") else "")
+        lines.append(line)
+    rewritten = "".join(lines)
+    copy.write_text(rewritten if _same_setup(text, rewritten, source, copy) else text)
+
+
+def _moved(path: str, old_base: Path, new_base: Path) -> str:
+    """``path`` (relative to ``old_base``, or absolute) relative to ``new_base``."""
+    target = Path(path) if Path(path).is_absolute() else old_base / path
+    return portable_path(target, new_base)
+
+
+def _same_setup(text: str, rewritten: str, source: Path, copy: Path) -> bool:
+    """Both texts name the same SUMO files, each read relative to its own file."""
+
+    def files(document: str, base: Path) -> list[Path]:
+        sumo = tomllib.loads(document).get("sumo", {})
+        names = [sumo.get("config"), sumo.get("net"), *sumo.get("routes", [])]
+        return [Path(os.path.abspath(base / n)) for n in names if isinstance(n, str)]
+
+    try:
+        return files(text, source.parent) == files(rewritten, copy.parent)
+    except (tomllib.TOMLDecodeError, TypeError, AttributeError):
+        return False

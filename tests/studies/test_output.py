@@ -13,13 +13,16 @@ import os
 from pathlib import Path
 
 import pytest
+from shipped_runs import SCENARIOS
 
 from acc_sumo.cli import main
+from acc_sumo.scenario import load_scenario
 from acc_sumo.studies.compare import compare_main
 from acc_sumo.studies.output import (
     MARKER_FILE,
     FolderRefused,
     check_output_folder,
+    copy_scenario,
     mark_output_folder,
     marked_commands,
     portable_path,
@@ -188,3 +191,24 @@ def test_portable_path():
     assert portable_path("/x/y/s.toml", "/z/out") == "../../x/y/s.toml"
     assert portable_path("/x/y/s.toml", "/q", "/x/out") == "../y/s.toml"
     assert not os.path.isabs(portable_path("/somewhere/else.toml", "/x"))
+
+
+def test_a_copied_byo_scenario_still_finds_its_sumo_files(tmp_path):
+    """``run``/``compare`` copy the scenario into the results folder; a ``[sumo]`` table's
+    paths (relative to the scenario file) are rewritten so the copy loads the same set-up."""
+    source = SCENARIOS / "byo" / "highway_ramp.toml"
+    copy = tmp_path / "deep" / "out" / "scenario.toml"
+    copy.parent.mkdir(parents=True)
+    copy_scenario(source, copy)
+    original, copied = load_scenario(source), load_scenario(copy)
+    assert copied.sumo.config is not None  # loading it checked that the files exist
+    moved = (copy.parent / copied.sumo.config).resolve()
+    assert moved == (source.parent / original.sumo.config).resolve()
+    assert copied.ego == original.ego
+    assert copy.read_text().count("\n") == source.read_text().count("\n")  # comments kept
+
+
+def test_a_scenario_without_sumo_files_is_copied_as_it_is(tmp_path):
+    source = SCENARIOS / "cut_in" / "paper_fig7.toml"
+    copy_scenario(source, tmp_path / "scenario.toml")
+    assert (tmp_path / "scenario.toml").read_text() == source.read_text()
