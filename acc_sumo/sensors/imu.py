@@ -120,6 +120,7 @@ class Imu:
     def __init__(self, settings: ImuSettings, seed: int) -> None:
         self.settings = settings
         self.seed = seed
+        self._gain = settings.filter_gain  # once, not per sample
         self.reset()
 
     @property
@@ -151,7 +152,7 @@ class Imu:
             if self._filtered is None:
                 self._filtered = raw
             else:
-                self._filtered += s.filter_gain * (raw - self._filtered)
+                self._filtered += self._gain * (raw - self._filtered)
             self._next_sample += 1
         self._last = (t_s, a_true_mps2)
         return float(self._filtered) if self._filtered is not None else float(a_true_mps2)

@@ -16,6 +16,7 @@ import numpy.typing as npt
 from acc_sumo.vehicle.params import ActuatorParams, VehicleParams
 
 __all__ = [
+    "ScalarModel",
     "aero_drag_n",
     "brake_acceleration_mps2",
     "brake_force_n",
@@ -148,3 +149,50 @@ def motor_torque_limit_nm(p: VehicleParams, act: ActuatorParams, v_mps: float) -
     if omega_radps <= 0.0:
         return act.motor_torque_max_nm
     return min(act.motor_torque_max_nm, act.motor_power_max_w / omega_radps)
+
+
+# --- the same equations for one vehicle and plain-float inputs ----------------------------------
+class ScalarModel:
+    """Eq. (3)-(4) and (27)-(29) for one vehicle and scalar inputs, in plain floats with the same
+    operations in the same order as the functions above, so equal to them to the bit (numpy on
+    scalars cost about half of the plant's and the lower controller's step; the tests
+    tests/vehicle/test_plant_speed.py and test_lower_controller_speed.py hold them equal). The
+    speed-independent forces are computed once."""
+
+    def __init__(self, vehicle: VehicleParams) -> None:
+        self.vehicle = vehicle
+        self._rolling_n = rolling_resistance_n(vehicle)
+        self._grade_n = grade_force_n(vehicle)
+        self._drag_n_per_mps2 = float(aero_drag_n(vehicle, 1.0))
+        self._inertia_kg = vehicle.rotational_mass_factor * vehicle.mass_kg
+
+    def resistance_force_n(self, v_mps: float) -> float:
+        """:func:`resistance_force_n`."""
+        return self._rolling_n + self._drag_n_per_mps2 * (v_mps * v_mps) + self._grade_n
+
+    def net_force_n(self, torque_nm: float, pressure_kpa: float, v_mps: float) -> float:
+        """``drive_force_n - brake_force_n - resistance_force_n`` (Eq. 3-4 as one sum)."""
+        p = self.vehicle
+        drive_n = p.drivetrain_efficiency * torque_nm * p.final_drive_ratio / p.wheel_radius_m
+        brake_n = p.brake_gain_n_per_kpa * pressure_kpa
+        return float(drive_n - brake_n - self.resistance_force_n(v_mps))
+
+    def coasting_acceleration_mps2(self, v_mps: float) -> float:
+        """:func:`coasting_acceleration_mps2`."""
+        return float(-self.resistance_force_n(v_mps) / self._inertia_kg)
+
+    def feedforward_torque_nm(self, a_des_mps2: float, v_mps: float) -> float:
+        """:func:`feedforward_torque_nm`."""
+        p = self.vehicle
+        inertial_n = self._inertia_kg * a_des_mps2
+        return float(
+            p.wheel_radius_m
+            * (inertial_n + self.resistance_force_n(v_mps))
+            / (p.final_drive_ratio * p.drivetrain_efficiency)
+        )
+
+    def feedforward_pressure_kpa(self, a_des_mps2: float, v_mps: float) -> float:
+        """:func:`feedforward_pressure_kpa` (finite inputs)."""
+        inertial_n = self._inertia_kg * a_des_mps2
+        resistance_n = self.resistance_force_n(v_mps)
+        return float(max(0.0, -inertial_n - resistance_n) / self.vehicle.brake_gain_n_per_kpa)

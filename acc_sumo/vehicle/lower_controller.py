@@ -76,7 +76,7 @@ class LowerController:
         self._prev_error: float | None = None
         self._transit: deque[float] = deque()
         self._a_model: float | None = None
-        self._forces = _ScalarForces(vehicle)
+        self._forces = dynamics.ScalarModel(vehicle)
         self.reset()
 
     @property
@@ -199,10 +199,10 @@ class LowerController:
             self._last = ActuatorCommand(torque_nm=0.0, brake_pressure_kpa=value, actuator="brake")
         return self._last
 
-    def _scalar_forces(self) -> _ScalarForces:
+    def _scalar_forces(self) -> dynamics.ScalarModel:
         """The inverse model in plain floats for :attr:`vehicle` (made anew if it was replaced)."""
         if self._forces.vehicle is not self.vehicle:
-            self._forces = _ScalarForces(self.vehicle)
+            self._forces = dynamics.ScalarModel(self.vehicle)
         return self._forces
 
     def _hold(self) -> ActuatorCommand:
@@ -211,43 +211,4 @@ class LowerController:
         self.invalid_steps += 1
         return self._last or ActuatorCommand(
             torque_nm=0.0, brake_pressure_kpa=0.0, actuator="drive"
-        )
-
-
-class _ScalarForces:
-    """The inverse model of :mod:`~acc_sumo.vehicle.dynamics` (coasting acceleration, Eq. 29;
-    feed-forward torque and pressure, Eq. 27-28) for one vehicle and scalar inputs, in plain
-    floats with the same operations in the same order: equal to the bit (numpy on scalars cost
-    about half of the lower controller's step; tests/vehicle/test_lower_controller_speed.py
-    holds the two equal)."""
-
-    def __init__(self, vehicle: VehicleParams) -> None:
-        self.vehicle = vehicle
-        self._rolling_n = dynamics.rolling_resistance_n(vehicle)
-        self._grade_n = dynamics.grade_force_n(vehicle)
-        self._drag_n_per_mps2 = float(dynamics.aero_drag_n(vehicle, 1.0))
-        self._inertia_kg = vehicle.rotational_mass_factor * vehicle.mass_kg
-
-    def _resistance_n(self, v_mps: float) -> float:
-        return self._rolling_n + self._drag_n_per_mps2 * (v_mps * v_mps) + self._grade_n
-
-    def coasting_acceleration_mps2(self, v_mps: float) -> float:
-        """:func:`~acc_sumo.vehicle.dynamics.coasting_acceleration_mps2`."""
-        return float(-self._resistance_n(v_mps) / self._inertia_kg)
-
-    def feedforward_torque_nm(self, a_des_mps2: float, v_mps: float) -> float:
-        """:func:`~acc_sumo.vehicle.dynamics.feedforward_torque_nm`."""
-        p = self.vehicle
-        inertial_n = self._inertia_kg * a_des_mps2
-        return float(
-            p.wheel_radius_m
-            * (inertial_n + self._resistance_n(v_mps))
-            / (p.final_drive_ratio * p.drivetrain_efficiency)
-        )
-
-    def feedforward_pressure_kpa(self, a_des_mps2: float, v_mps: float) -> float:
-        """:func:`~acc_sumo.vehicle.dynamics.feedforward_pressure_kpa` (finite inputs)."""
-        inertial_n = self._inertia_kg * a_des_mps2
-        return float(
-            max(0.0, -inertial_n - self._resistance_n(v_mps)) / self.vehicle.brake_gain_n_per_kpa
         )

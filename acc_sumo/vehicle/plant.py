@@ -114,10 +114,7 @@ class ElectricVehiclePlant:
         self._mean_motor = _mean_lag_factor(substep_s, actuators.motor_time_constant_s)
         self._mean_brake = _mean_lag_factor(substep_s, actuators.brake_time_constant_s)
         self._fifo: deque[tuple[float, float]] = deque()
-        # Speed-independent parts of Eq. (3)-(4), for the scalar force balance of each substep.
-        self._rolling_n = dynamics.rolling_resistance_n(vehicle)
-        self._grade_n = dynamics.grade_force_n(vehicle)
-        self._drag_n_per_mps2 = float(dynamics.aero_drag_n(vehicle, 1.0))
+        self._forces = dynamics.ScalarModel(vehicle)  # Eq. (3)-(4) in plain floats
         self._state = self.reset(0.0, 0.0)
 
     @property
@@ -204,14 +201,8 @@ class ElectricVehiclePlant:
 
     def _acceleration_mps2(self, torque_nm: float, pressure_kpa: float, v_mps: float) -> float:
         """``a = (drive - brake - resistances) / (delta m)``; 0 at standstill if F would be < 0."""
-        # dynamics.drive_force_n - brake_force_n - resistance_force_n, in plain floats with the
-        # same operations in the same order (numpy on scalars cost ~60 % of the plant step);
-        # tests/vehicle/test_plant_speed.py holds the two equal to the bit.
         p = self.vehicle
-        drive_n = p.drivetrain_efficiency * torque_nm * p.final_drive_ratio / p.wheel_radius_m
-        brake_n = p.brake_gain_n_per_kpa * pressure_kpa
-        resistance_n = self._rolling_n + self._drag_n_per_mps2 * (v_mps * v_mps) + self._grade_n
-        force_n = float(drive_n - brake_n - resistance_n)
+        force_n = self._forces.net_force_n(torque_nm, pressure_kpa, v_mps)
         if v_mps <= 0.0 and force_n < 0.0:
             return 0.0
         return force_n / (p.rotational_mass_factor * p.mass_kg)
