@@ -38,16 +38,21 @@ def default_cache_dir() -> Path:
     return Path(root) / "networks"
 
 
-def netconvert_binary() -> str:
-    """Path of ``netconvert``: the one shipped by the ``eclipse-sumo`` wheel, else ``PATH``."""
+def wheel_binary(name: str) -> Path | None:
+    """``name`` (``netconvert``, ``sumo-gui``, ...) as the ``eclipse-sumo`` wheel ships it, or
+    None without the wheel (the file need not exist)."""
     try:
         import sumo  # the eclipse-sumo wheel
-
-        candidate = Path(sumo.SUMO_HOME) / "bin" / "netconvert"
-        if candidate.exists():
-            return str(candidate)
     except ImportError:
-        pass
+        return None
+    return Path(sumo.SUMO_HOME) / "bin" / name
+
+
+def netconvert_binary() -> str:
+    """Path of ``netconvert``: the one shipped by the ``eclipse-sumo`` wheel, else ``PATH``."""
+    candidate = wheel_binary("netconvert")
+    if candidate is not None and candidate.exists():
+        return str(candidate)
     found = shutil.which("netconvert")
     if found is None:
         raise NetworkBuildError("netconvert not found: install the 'eclipse-sumo' package")
@@ -116,14 +121,13 @@ def _tool_version(binary: str) -> tuple[str, ...]:
 
 def _packaged_version(binary: str) -> str | None:
     """The ``eclipse-sumo`` wheel's version if ``binary`` is that wheel's netconvert."""
-    try:
-        import sumo  # the eclipse-sumo wheel
-
-        wheel_binary = Path(sumo.SUMO_HOME) / "bin" / "netconvert"
-        version = importlib.metadata.version("eclipse-sumo")
-    except (ImportError, importlib.metadata.PackageNotFoundError):
+    packaged = wheel_binary("netconvert")
+    if packaged is None or Path(binary) != packaged:
         return None
-    return version if Path(binary) == wheel_binary else None
+    try:
+        return importlib.metadata.version("eclipse-sumo")
+    except importlib.metadata.PackageNotFoundError:
+        return None
 
 
 def is_complete_network(path: Path) -> bool:

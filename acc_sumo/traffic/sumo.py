@@ -39,7 +39,7 @@ from acc_sumo.scenario import Scenario, VehicleSpec
 from acc_sumo.scenario import spec as scenario_spec
 from acc_sumo.signals import Target, TrafficTruth, VehicleTruth
 from acc_sumo.traffic import byo
-from acc_sumo.traffic.road import EDGE_ID, LANE_SPEED_LIMIT_MPS, build_network
+from acc_sumo.traffic.road import EDGE_ID, LANE_SPEED_LIMIT_MPS, build_network, wheel_binary
 
 EGO_ID = scenario_spec.EGO_ID
 """SUMO id of the host vehicle (defined with the scenario rules, which reserve it)."""
@@ -246,15 +246,8 @@ class GuiOptions:
 
 def sumo_gui_binary() -> str:
     """``sumo-gui`` of the eclipse-sumo wheel, else ``sumo-gui`` on PATH."""
-    try:
-        import sumo
-
-        candidate = Path(sumo.SUMO_HOME) / "bin" / "sumo-gui"
-        if candidate.exists():
-            return str(candidate)
-    except ImportError:
-        pass
-    return "sumo-gui"
+    candidate = wheel_binary("sumo-gui")
+    return str(candidate) if candidate is not None and candidate.exists() else "sumo-gui"
 
 
 class SumoTraffic:
