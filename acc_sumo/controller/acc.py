@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from acc_sumo.controller.base import FollowLaw, FollowState
-from acc_sumo.controller.cruise import CruiseParams, cruise_acceleration_mps2
+from acc_sumo.controller.cruise import CruiseParams, cruise_acceleration_mps2, cruise_target_mps2
 from acc_sumo.controller.failsafe import FailSafe, FailSafeParams
 from acc_sumo.controller.modes import ModeSwitch, ModeSwitchParams
 from acc_sumo.controller.spacing import SpacingParams, safe_spacing_m
@@ -122,8 +122,12 @@ class AccController:
                 v_ego_mps=observation.v_ego_mps,
             )
             a_des = self.follow_law.step(state, self.a_des_previous_mps2)
-            if self.params.limit_to_set_speed:
-                a_des = min(a_des, a_cruise)
+            if self.params.limit_to_set_speed:  # the speed law's own demand, not rate-limited
+                # from a_des: a cap ramped from the last braking demand held the ego braking
+                speed_law = cruise_target_mps2(
+                    self.params.cruise, observation.v_ego_mps, observation.set_speed_mps
+                )
+                a_des = min(a_des, speed_law)
             if self._holding_at_standstill(observation.v_ego_mps, target.v_lead_mps):
                 a_des = min(a_des, 0.0)
             self._log = {

@@ -32,6 +32,12 @@ class CruiseParams:
             raise ValueError(f"cruise parameters must be positive: {self}")
 
 
+def cruise_target_mps2(params: CruiseParams, v_ego_mps: float, set_speed_mps: float) -> float:
+    """The saturated proportional speed law, before the jerk limit: what CC asks for now."""
+    a_target = params.speed_gain_per_s * (set_speed_mps - v_ego_mps)
+    return min(max(a_target, -params.decel_max_mps2), params.accel_max_mps2)
+
+
 def cruise_acceleration_mps2(
     params: CruiseParams,
     v_ego_mps: float,
@@ -40,8 +46,7 @@ def cruise_acceleration_mps2(
     step_s: float,
 ) -> float:
     """Desired CC acceleration: saturated proportional law, then jerk-limited."""
-    a_target = params.speed_gain_per_s * (set_speed_mps - v_ego_mps)
-    a_target = min(max(a_target, -params.decel_max_mps2), params.accel_max_mps2)
+    a_target = cruise_target_mps2(params, v_ego_mps, set_speed_mps)
     max_change = params.jerk_max_mps3 * step_s
     change = min(max(a_target - a_des_previous_mps2, -max_change), max_change)
     return a_des_previous_mps2 + change

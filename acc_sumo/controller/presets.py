@@ -71,9 +71,11 @@ seeds. Result: r = 0.25, score 0.356 (issue 14 asked for <= 0.30: not met), Tabl
 ordering in 8 of 10 seeds (literal r = 1: score 0.383, 0 of 10). The lowest score overall,
 0.291 at r = 0.4, keeps the Fig. 7/8 claims but the max-jerk claim in 0 of 10 seeds.
 Known cost: with any r <= 0.4 the constant-weight MPC stops 1.83 m (criterion 2 m) behind the
-stationary car of ``maneuvers/ncap_ad_stationary_130kmh`` (3.82 m at r = 1): in follow mode it
-first accelerates toward the car (the paper's FC may exceed the set speed); with
-``--limit-to-set-speed`` (production) it stops 2.76 m behind.
+stationary car of ``maneuvers/ncap_ad_stationary_130kmh`` (3.82 m at r = 1): acquiring the car
+145 m ahead it first accelerates toward it (dd = +70 m outweighs dv = -36 m/s with equal
+weights), and the stiffer move limit then builds the braking up too late; capping at the set
+speed (``--limit-to-set-speed``) removes the acceleration but not the late braking (1.84 m);
+the AEB (``--aeb``) stops it 3.18 m behind. The dynamic MPC passes (3.39 m).
 Slack cost ``1/2 gamma eps^2`` (Eq. 24): this r = 0.25 is issue 14's r = 0.354 (times sqrt 2)."""
 LITERAL_RELAXATION: float = 1.0
 """The literal reading of Eq. (22): ``r = -/+1``, each bound relaxed by ``eps`` in its own unit

@@ -100,3 +100,16 @@ def test_a_mode_switch_is_bumpless_then_the_law_acts_unchanged():
     assert max(steps[:5]) <= 25.0 * 0.05 + 1e-9
     assert laws[0] < previous - 2.0  # without the transfer the command jumps
     assert commands[-1] == pytest.approx(laws[-1], abs=0.05)  # then the law, unchanged
+
+
+def test_the_set_speed_cap_does_not_hold_a_past_braking_demand():
+    """The production cap is the speed law's demand now, not the CC output ramped (2.5 m/s^3)
+    from the last a_des: ramped, it held the ego braking to a stop after a cut-in braked it
+    hard (maneuver ncap_ad_cut_in)."""
+    capped = AccParams(limit_to_set_speed=True, transfer_jerk_mps3=math.inf)
+    acc = AccController(LqrFollowLaw(), Timing(0.05), capped)
+    close = Target(gap_m=5.0, v_lead_mps=15.0)
+    assert acc.step(_obs(0.0, close, v=25.0)) < -5.0
+    far_faster = Target(gap_m=120.0, v_lead_mps=30.0)
+    a_next = acc.step(_obs(0.05, far_faster, v=20.0))
+    assert a_next == pytest.approx(min(1.5, 0.5 * (25.0 - 20.0)))  # the speed law, at once

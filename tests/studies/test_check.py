@@ -98,10 +98,9 @@ def test_check_with_aeb_reports_each_maneuver_without_and_with_it(tmp_path, caps
 
 KNOWN_FAILURES = {("ncap_ad_stationary_130kmh", "constant", "min_gap_m")}
 """Measured costs of the calibrated relaxation r = 0.25 (issue 14, ``CALIBRATED_RELAXATION``):
-the constant-weight MPC first accelerates toward the stationary car (the paper's FC mode may
-exceed the set speed) and stops 1.8 m behind it (criterion 2 m; 3.8 m with the literal r = 1,
-2.8 m with ``--limit-to-set-speed``). Listed so that any other failure, or this one
-disappearing, fails the test."""
+the constant-weight MPC builds its braking up too late for the stationary car and stops 1.8 m
+behind it (criterion 2 m; 3.8 m with the literal r = 1, 3.2 m with ``--aeb``). Listed so that
+any other failure, or this one disappearing, fails the test."""
 
 
 @pytest.mark.slow
