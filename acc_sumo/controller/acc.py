@@ -122,12 +122,8 @@ class AccController:
                 v_ego_mps=observation.v_ego_mps,
             )
             a_des = self.follow_law.step(state, self.a_des_previous_mps2)
-            if self.params.limit_to_set_speed:  # the speed law's own demand, not rate-limited
-                # from a_des: a cap ramped from the last braking demand held the ego braking
-                speed_law = cruise_target_mps2(
-                    self.params.cruise, observation.v_ego_mps, observation.set_speed_mps
-                )
-                a_des = min(a_des, speed_law)
+            if self.params.limit_to_set_speed:
+                a_des = min(a_des, self._speed_law_mps2(observation))
             if self._holding_at_standstill(observation.v_ego_mps, target.v_lead_mps):
                 a_des = min(a_des, 0.0)
             self._log = {
@@ -164,6 +160,13 @@ class AccController:
             self._transferring = False
             return a_law
         return self.a_des_previous_mps2 + math.copysign(max_step, change)
+
+    def _speed_law_mps2(self, observation: Observation) -> float:
+        """The set-speed cap of ``limit_to_set_speed``: the speed law's demand now, not the CC
+        output rate-limited from a_des (ramped from the last braking demand, it held the ego
+        braking to a stop after a hard cut-in brake)."""
+        cruise = self.params.cruise
+        return cruise_target_mps2(cruise, observation.v_ego_mps, observation.set_speed_mps)
 
     def _holding_at_standstill(self, v_ego_mps: float, v_lead_mps: float) -> bool:
         """Standstill hold: engaged when stopped behind a standing target, kept until it moves."""
