@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -394,6 +395,8 @@ def _command_calibrate(args: argparse.Namespace) -> int:
     grid = args.grid or DEFAULT_GRID
     try:
         check_grid(grid, args.seeds)
+        if args.output_r is not None and not (math.isfinite(args.output_r) and args.output_r > 0):
+            raise ValueError(f"--output-r must be positive and finite, got {args.output_r}")
     except ValueError as error:
         raise UserInputError(str(error)) from None
     if args.workers is not None and args.workers < 1:
@@ -408,6 +411,7 @@ def _command_calibrate(args: argparse.Namespace) -> int:
             workers=args.workers,
             progress=progress,
             scenarios=Path(args.scenarios) if args.scenarios else None,
+            output_r=args.output_r,
         )
     except (FileNotFoundError, BatchError) as error:
         raise UserInputError(str(error)) from None
@@ -418,7 +422,8 @@ def _command_calibrate(args: argparse.Namespace) -> int:
     print(
         f"chosen r = {chosen['r']:g} ({rule}): score {chosen['score']:.3f}, Table 3 max-jerk "
         f"ordering in {chosen['table3_max_jerk_seeds_held']} of {chosen['table3_seeds']} seeds; "
-        "set CALIBRATED_RELAXATION in acc_sumo/controller/presets.py to use it"
+        f"set {'FIT_INPUT' if args.output_r is not None else 'CALIBRATED'}_RELAXATION in "
+        "acc_sumo/controller/presets.py to use it"
     )
     print(f"wrote {out / 'calibration.md'}, calibration.csv/.parquet and the figures beside it")
     return 0
@@ -704,6 +709,14 @@ def _add_calibrate_parser(commands: argparse._SubParsersAction) -> None:
         default=10,
         metavar="N",
         help="Table 3 seeds 1..N for the ordering counts; seed 1 is scored (default: 10)",
+    )
+    calibrate.add_argument(
+        "--output-r",
+        type=float,
+        default=None,
+        metavar="R",
+        help="hold the output families dd, dv, v at r = R and calibrate only the input "
+        "families du, u (the *-fit presets: --output-r 1); default: one r for all five",
     )
     calibrate.add_argument(
         "--workers", type=int, default=None, metavar="N", help="worker processes (default: CPUs)"

@@ -17,14 +17,20 @@ unit of violation. (The calibration table of issue 14 was measured with the othe
 our r = 0.177.)
 
 Relaxation coefficients (Eq. 22, open in the paper): ``MpcParams.relaxation`` serves all five
-families unless ``MpcParams.family_relaxation`` gives a pair per family. No principled
-per-family grouping was found. The natural candidate, one dimensionless ``rho`` scaled by each
-family's half-range (``r_f = rho (ub_f - lb_f) / 2``: 2.5 m, 3 m/s, 0.06, 5 m/s^2, 20 m/s),
-makes the move limit some 80 times stiffer than the input limit, the stiff jerk limit SPEC
-section 12 found to collide. Measured (issue 14, Fig. 7/8 ideal, Table 3 fused): rho = 0.2
-leaves a Fig. 7 min gap of 2.0 / 2.4 m (constant / dynamic; score 0.63), rho = 0.1, 0.05 and
-0.02 collide in Fig. 7. So the paper presets use one ``r`` in each constraint's own unit,
-calibrated once (``acc-sumo calibrate``, ``acc_sumo.controller.presets.CALIBRATED_RELAXATION``).
+families unless ``MpcParams.family_relaxation`` gives a pair per family. The paper presets use
+one ``r`` in each constraint's own unit, calibrated once (``acc-sumo calibrate``,
+``acc_sumo.controller.presets.CALIBRATED_RELAXATION``). One grouping is principled and offered
+(:func:`grouped_relaxation`, the ``*-fit`` presets): by what a family bounds, as MPC practice
+does. The *output* families ``dd, dv, v`` bound predicted states of Eq. (10) (Eq. 18, 19, 21),
+the *input* families ``du, u`` (:data:`INPUT_FAMILIES`) the manipulated variable ``a_des`` and
+its move (Eq. 20). MATLAB's MPC Toolbox, whose ``MinECR``/``MaxECR`` ("equal concern for
+relaxation") are the paper's ``r``, softens output bounds with ECR 1 by default and keeps input
+bounds hard (ECR 0). Hard input bounds break Fig. 7 here (both MPCs 7.56 m, below the LQR), so
+``*-fit`` keeps the outputs at the literal 1 and calibrates the inputs' ``r``: it fits the
+paper's numbers best but is not collision-free (``presets.FIT_INPUT_RELAXATION``). Scaling one
+dimensionless ``rho`` by each family's half-range (``r_f = rho (ub_f - lb_f) / 2``) was tried
+and rejected: it makes the move limit some 80 times stiffer than the input limit, and
+rho = 0.1, 0.05, 0.02 collide in Fig. 7 (rho = 0.2: min gap 2.0 / 2.4 m, score 0.63).
 """
 
 from __future__ import annotations
@@ -44,6 +50,20 @@ from acc_sumo.signals import Timing
 
 SLACK_FAMILIES: tuple[str, ...] = ("dd", "dv", "du", "u", "v")
 """The five softened constraint families of Eq. (18)-(21), in the order of ``eps``."""
+INPUT_FAMILIES: tuple[str, ...] = ("du", "u")
+"""The families bounding the input ``a_des`` and its move (Eq. 20); the others, ``dd, dv, v``,
+bound predicted outputs (Eq. 18, 19, 21)."""
+
+
+def grouped_relaxation(r_output: float, r_input: float) -> tuple[tuple[float, float], ...]:
+    """``family_relaxation`` with ``-/+r_input`` for :data:`INPUT_FAMILIES` and ``-/+r_output``
+    for the output families (module doc)."""
+    return tuple(
+        (-r_input, r_input) if family in INPUT_FAMILIES else (-r_output, r_output)
+        for family in SLACK_FAMILIES
+    )
+
+
 DEFAULT_BACKEND = "daqp"
 """QP back-end by measurement (``acc-sumo bench``): as exact as OSQP at 1e-7, ~24x faster."""
 

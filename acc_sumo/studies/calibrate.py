@@ -50,7 +50,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from acc_sumo.controller.presets import CALIBRATED_RELAXATION, paper_mpc
+from acc_sumo.controller.presets import (
+    CALIBRATED_RELAXATION,
+    FIT_INPUT_RELAXATION,
+    paper_mpc,
+)
 from acc_sumo.scenario.load import parse_scenario, read_toml
 from acc_sumo.studies.batch import BatchError, run_batch
 from acc_sumo.studies.paper import (
@@ -201,10 +205,19 @@ def check_grid(grid: Sequence[float], seeds: int) -> None:
 # The runs.
 
 
-def _spec(case: ComparisonCase, data: dict, path: Path, controller: str, r, seed: int) -> RunSpec:
-    """One run: ``case``'s scenario at ``seed``, with relaxation ``-/+r`` (``None``: LQR)."""
+def _spec(
+    case: ComparisonCase,
+    data: dict,
+    path: Path,
+    controller: str,
+    r,
+    seed: int,
+    output_r: float | None = None,
+) -> RunSpec:
+    """One run: ``case``'s scenario at ``seed``, with relaxation ``-/+r`` (``None``: LQR) for
+    every family, or for the input families only with the outputs at ``output_r``."""
     data = {**data, "seed": seed}
-    mpc = None if r is None else paper_mpc(r)
+    mpc = None if r is None else paper_mpc(r, output_r)
     ident = [data, controller, case.sensors, None, None if mpc is None else dataclasses.asdict(mpc)]
     text = json.dumps(ident, sort_keys=True, separators=(",", ":"), default=str)
     return RunSpec(
@@ -219,9 +232,15 @@ def _spec(case: ComparisonCase, data: dict, path: Path, controller: str, r, seed
     )
 
 
-def plan(grid: Sequence[float], seeds: int, scenarios: Path | None = None) -> list[RunSpec]:
+def plan(
+    grid: Sequence[float],
+    seeds: int,
+    scenarios: Path | None = None,
+    output_r: float | None = None,
+) -> list[RunSpec]:
     """Every run of the study: per case the LQR once (it has no soft limits) and both MPCs at
-    each ``r``; Fig. 7/8 at their file's seed, Table 3 at seeds ``1..seeds``."""
+    each ``r`` (of all families, or of the input families with the outputs at ``output_r``);
+    Fig. 7/8 at their file's seed, Table 3 at seeds ``1..seeds``."""
     folder = scenario_dir(scenarios)
     specs: list[RunSpec] = []
     for case in CASES:
@@ -232,7 +251,7 @@ def plan(grid: Sequence[float], seeds: int, scenarios: Path | None = None) -> li
         for seed in case_seeds:
             specs.append(_spec(case, data, path, "lqr", None, seed))
             for r in grid:
-                specs += [_spec(case, data, path, c, r, seed) for c in MPC_CONTROLLERS]
+                specs += [_spec(case, data, path, c, r, seed, output_r) for c in MPC_CONTROLLERS]
     return specs
 
 
@@ -264,13 +283,19 @@ def _jerk_order(numbers: Mapping[str, Mapping], metric: str) -> bool:
     return all(values["dynamic"] < values[c] for c in CONTROLLERS if c != "dynamic")
 
 
-def grid_row(rows: pd.DataFrame, r: float, seeds: int) -> dict:
-    """One row of the calibration table: ``r``, the score, each term's value and the claims."""
+def grid_row(rows: pd.DataFrame, r: float, seeds: int, output_r: float | None = None) -> dict:
+    """One row of the calibration table: ``r``, the score, each term's value and the claims
+    (``output_r``: the output families' fixed ``r``, ``None`` when ``r`` serves all)."""
     numbers = {
         case.key: _numbers(rows, case.key, r, SCORED_SEED if case is TABLE3 else None)
         for case in CASES
     }
-    row: dict = {"r": r, "slack_cost_per_unit2": paper_mpc(r).slack_weight / (2 * r * r)}
+    row: dict = {
+        "r": r,
+        "r_output": r if output_r is None else output_r,
+        "families": "all" if output_r is None else "inputs",
+        "slack_cost_per_unit2": paper_mpc(r).slack_weight / (2 * r * r),
+    }
     jerk_source = "-"
     for term in TERMS:
         used, value = metric_value(numbers[term.case].get(term.controller, {}), *term_key(term))
@@ -299,7 +324,9 @@ def term_key(term: Term) -> tuple[str, str]:
     return term.case, term.metric
 
 
-def calibration_table(results: pd.DataFrame, grid: Sequence[float], seeds: int) -> pd.DataFrame:
+def calibration_table(
+    results: pd.DataFrame, grid: Sequence[float], seeds: int, output_r: float | None = None
+) -> pd.DataFrame:
     """One :func:`grid_row` per ``r`` of ``grid`` (largest first) from the batch's rows."""
     ok = results[results["status"] == "ok"]
     failed = results[results["status"] != "ok"]
@@ -308,7 +335,8 @@ def calibration_table(results: pd.DataFrame, grid: Sequence[float], seeds: int) 
         raise BatchError(
             f"{len(failed)} calibration runs failed, e.g. {first['key']}: {first['error']}"
         )
-    return pd.DataFrame([grid_row(ok, r, seeds) for r in sorted(grid, reverse=True)])
+    rows = [grid_row(ok, r, seeds, output_r) for r in sorted(grid, reverse=True)]
+    return pd.DataFrame(rows)
 
 
 def keeps_claims(table: pd.DataFrame) -> pd.Series:
@@ -350,6 +378,35 @@ def _pairs() -> list[tuple[str, Term, Term]]:
     return out
 
 
+def grouped(table: pd.DataFrame) -> bool:
+    """Whether the table's ``r`` is the input families' with the outputs held fixed."""
+    return bool((table["families"] == "inputs").all())
+
+
+def families_text(table: pd.DataFrame) -> str:
+    """Which families the table's ``r`` relaxes, in words."""
+    if not grouped(table):
+        return "One r for all five families (dd, dv, du, u, v)."
+    output_r = float(table["r_output"].iloc[0])
+    return (
+        f"r of the input families du, u; the output families dd, dv, v at r = {output_r:g} "
+        "(`--output-r`, the grouping of `acc_sumo.controller.mpc`)."
+    )
+
+
+def preset_text(table: pd.DataFrame) -> str:
+    """Where the chosen value lives in the code."""
+    if grouped(table):
+        return (
+            "the `*-fit` presets' value is `FIT_INPUT_RELAXATION` in "
+            f"`acc_sumo/controller/presets.py` (now {FIT_INPUT_RELAXATION:g})."
+        )
+    return (
+        "the paper presets' value is `CALIBRATED_RELAXATION` in "
+        f"`acc_sumo/controller/presets.py` (now {CALIBRATED_RELAXATION:g})."
+    )
+
+
 def markdown(table: pd.DataFrame, chosen: pd.Series, constrained: bool) -> str:
     """``calibration.md``: the paper's row, one row per ``r``, and the choice."""
     pairs = _pairs()
@@ -380,7 +437,8 @@ def markdown(table: pd.DataFrame, chosen: pd.Series, constrained: bool) -> str:
         [
             "# Calibration of the relaxation coefficients r (Eq. 22)",
             "",
-            f"Generated by `acc-sumo calibrate` on {_dt.date.today().isoformat()}. Score = mean "
+            f"Generated by `acc-sumo calibrate` on {_dt.date.today().isoformat()}. "
+            f"{families_text(table)} Score = mean "
             "|ln(ours/paper)| over the 16 constant/dynamic MPC numbers the paper prints "
             "(`acc_sumo.studies.calibrate.TERMS`); cells are constant / dynamic. Fig. 7/8 with "
             f"ideal sensing, Table 3 with the fused sensors, seed {SCORED_SEED}; Table 3 jerk "
@@ -390,8 +448,7 @@ def markdown(table: pd.DataFrame, chosen: pd.Series, constrained: bool) -> str:
             *lines,
             "",
             f"Chosen ({rule}): **r = {chosen['r']:g}**, score {chosen['score']:.3f}; "
-            f"the paper presets' value is `CALIBRATED_RELAXATION` in "
-            f"`acc_sumo/controller/presets.py` (now {CALIBRATED_RELAXATION:g}).",
+            f"{preset_text(table)}",
             "",
         ]
     )
@@ -407,6 +464,8 @@ def write_outputs(out: Path, table: pd.DataFrame) -> tuple[pd.Series, bool]:
     (out / "calibration.md").write_text(markdown(table, chosen, constrained))
     summary = {
         "r": float(chosen["r"]),
+        "r_output": float(chosen["r_output"]),
+        "families": "inputs du, u" if grouped(table) else "all",
         "score": float(chosen["score"]),
         "rule": CHOICE_RULE if constrained else "lowest score",
         "fig7_fig8_claims_hold": bool(chosen["fig7_fig8_hold"]),
@@ -429,21 +488,25 @@ def run_calibration(
     workers: int | None = None,
     progress: Progress | None = None,
     scenarios: Path | None = None,
+    output_r: float | None = None,
 ) -> tuple[pd.DataFrame, pd.Series, bool]:
-    """Run the study into ``out`` (its ``batch/`` rows are remade); returns the table, the
-    chosen row and whether it keeps every Fig. 7/8 claim. Raises :class:`ValueError` for a bad
-    grid, ``FileNotFoundError`` without the scenario files, :class:`BatchError` when runs
-    fail."""
+    """Run the study into ``out`` (its ``batch/`` rows are remade); ``output_r``: the grid is the
+    input families' ``r``, the output families held at ``output_r`` (``None``: one ``r`` for
+    all). Returns the table, the chosen row and whether it keeps every Fig. 7/8 claim. Raises
+    :class:`ValueError` for a bad grid, ``FileNotFoundError`` without the scenario files,
+    :class:`BatchError` when runs fail."""
     check_grid(grid, seeds)
-    specs = plan(grid, seeds, scenarios)
+    if output_r is not None and not (math.isfinite(output_r) and output_r > 0):
+        raise ValueError(f"--output-r must be positive and finite, got {output_r}")
+    specs = plan(grid, seeds, scenarios, output_r)
     batch = out / "batch"
     if batch.exists():
         shutil.rmtree(batch)
     report = run_batch(specs, batch, workers=workers, progress=progress)
     results = pd.read_parquet(batch / "results.parquet")
     if report.counts["ok"] != len(specs):
-        calibration_table(results, grid, seeds)  # raises with the first failure
-    table = calibration_table(results, grid, seeds)
+        calibration_table(results, grid, seeds, output_r)  # raises with the first failure
+    table = calibration_table(results, grid, seeds, output_r)
     shutil.rmtree(batch / "runs")  # one file per run; results.parquet holds them all
     chosen, constrained = write_outputs(out, table)
     return table, chosen, constrained

@@ -22,7 +22,12 @@ from pathlib import Path
 from typing import Literal
 
 from acc_sumo.controller import PRESETS
-from acc_sumo.controller.presets import CALIBRATED_RELAXATION, LITERAL_OF, Weights
+from acc_sumo.controller.presets import (
+    CALIBRATED_RELAXATION,
+    FIT_INPUT_RELAXATION,
+    LITERAL_OF,
+    Weights,
+)
 from acc_sumo.metrics import METRIC_INFO, PAPER_TABLE3_KEYS
 from acc_sumo.scenario import load_scenario
 from acc_sumo.scenario.load import parse_scenario, read_toml
@@ -668,7 +673,11 @@ def _calibration_section(runs: PaperRuns) -> list[str]:
         "is chosen "
         "per figure. Score of this report's runs: "
         f"{scored(runs.numbers)} with the calibrated r, {scored(runs.literal)} with the "
-        "literal r = -/+1 (the `*-literal` presets).",
+        "literal r = -/+1 (the `*-literal` presets). The `*-fit` presets relax only the input "
+        f"families du, u by -/+{FIT_INPUT_RELAXATION:g} and the output families dd, dv, v by "
+        "the literal 1 (`acc-sumo calibrate --output-r 1`, `calibration/grouped/`): they fit "
+        "the printed numbers better, but the constant MPC then collides with stationary cars "
+        "in `acc-sumo check`, so they are not the default.",
     ]
 
 

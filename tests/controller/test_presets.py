@@ -69,5 +69,21 @@ def test_preset_names_are_the_preset_table_keys():
             "experiment",
             "simulation-literal",
             "experiment-literal",
+            "simulation-fit",
+            "experiment-fit",
         )
     )
+
+
+def test_the_fit_presets_relax_only_the_input_families_by_the_fitted_r():
+    from acc_sumo.controller.mpc import SLACK_FAMILIES
+    from acc_sumo.controller.presets import FIT_INPUT_RELAXATION
+
+    for name in ("simulation-fit", "experiment-fit"):
+        mpc = PRESETS[name].mpc
+        r = {family: mpc.relaxation_of(family) for family in SLACK_FAMILIES}
+        assert r["du"] == r["u"] == (-FIT_INPUT_RELAXATION, FIT_INPUT_RELAXATION)
+        assert r["dd"] == r["dv"] == r["v"] == (-1.0, 1.0)
+        base = PRESETS[name.removesuffix("-fit")]
+        assert PRESETS[name].constant_weights == base.constant_weights
+        assert PRESETS[name].fuzzy_gains == base.fuzzy_gains

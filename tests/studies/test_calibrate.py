@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from acc_sumo.cli import main
-from acc_sumo.studies.calibrate import TERMS, choose, score, term_error
+from acc_sumo.studies.calibrate import TERMS, choose, plan, score, term_error
 from acc_sumo.studies.paper import FIG8_MAX_SPEEDS_MPS, PAPER_FIG7, PAPER_TABLE3
 
 
@@ -103,10 +103,31 @@ def test_calibrate_on_a_tiny_grid(tmp_path, capsys):
     assert row["score"] == pytest.approx(score({t.column: row[t.column] for t in TERMS}))
 
 
+def test_with_output_r_the_grid_relaxes_only_the_input_families():
+    from acc_sumo.controller.mpc import SLACK_FAMILIES
+
+    for output_r, expected_output in ((None, 0.3), (1.0, 1.0)):
+        specs = plan([0.3], seeds=2, output_r=output_r)
+        mpcs = [s.mpc for s in specs if s.controller != "lqr"]
+        assert mpcs and len(mpcs) == 2 * (2 + 2)  # fig7, fig8, table3 at 2 seeds; 2 MPCs
+        for mpc in mpcs:
+            r = {f: mpc.relaxation_scale(f) for f in SLACK_FAMILIES}
+            assert r["du"] == r["u"] == 0.3
+            assert r["dd"] == r["dv"] == r["v"] == expected_output
+        assert all(s.mpc is None for s in specs if s.controller == "lqr")
+
+
 @pytest.mark.parametrize(
     "args",
-    [["--grid", "0,0.5"], ["--grid", "-1"], ["--grid", "0.5,0.5"], ["--seeds", "0"]],
-    ids=["zero", "negative", "repeated", "no-seeds"],
+    [
+        ["--grid", "0,0.5"],
+        ["--grid", "-1"],
+        ["--grid", "0.5,0.5"],
+        ["--seeds", "0"],
+        ["--output-r", "0"],
+        ["--output-r", "nan"],
+    ],
+    ids=["zero", "negative", "repeated", "no-seeds", "output-zero", "output-nan"],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args):
     code = main(["calibrate", "--out", str(tmp_path / "out"), "--quiet", *args])
