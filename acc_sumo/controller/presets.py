@@ -145,5 +145,10 @@ LITERAL_OF: dict[str, str] = {
     "experiment": "experiment-literal",
 }
 """Each calibrated paper preset's literal twin."""
+FIT_OF: dict[str, str] = {
+    "simulation": "simulation-fit",
+    "experiment": "experiment-fit",
+}
+"""Each calibrated paper preset's grouped-fit twin (:data:`FIT_INPUT_RELAXATION`)."""
 PRESET_NAMES: tuple[str, ...] = tuple(PRESETS)
 """The names a scenario's ``preset`` key accepts (defined once, here)."""

@@ -25,6 +25,7 @@ from acc_sumo.controller import PRESETS
 from acc_sumo.controller.presets import (
     CALIBRATED_RELAXATION,
     FIT_INPUT_RELAXATION,
+    FIT_OF,
     LITERAL_OF,
     Weights,
 )
@@ -423,6 +424,9 @@ class PaperRuns:
     literal: dict[str, dict] = field(default_factory=dict)
     """Per MPC comparison case key: run name -> metrics with the literal relaxation
     coefficients ``r = -/+1`` (the ``*-literal`` presets); the LQR's as in :attr:`numbers`."""
+    fit: dict[str, dict] = field(default_factory=dict)
+    """The same with the grouped fit (the ``*-fit`` presets: inputs at
+    ``FIT_INPUT_RELAXATION``, outputs at 1)."""
 
 
 def _run_comparison(case: ComparisonCase, folder: Path, out: Path, runs: PaperRuns) -> None:
@@ -478,21 +482,27 @@ def _run_seeds(folder: Path, out: Path, runs: PaperRuns) -> None:
     (out / "seeds_metrics.json").write_text(json.dumps(runs.seeds, indent=1) + "\n")
 
 
-def _run_literal(folder: Path, out: Path, runs: PaperRuns) -> None:
-    """The MPC comparison cases again with the literal ``r = -/+1`` (the ``*-literal``
-    presets' MPC); the LQR has no soft limits."""
+RELAXATION_VARIANTS: dict[str, dict[str, str]] = {"literal": LITERAL_OF, "fit": FIT_OF}
+"""The report's other readings of Eq. (22): name -> each paper preset's twin preset (the
+:class:`PaperRuns` field and ``<name>_metrics.json`` of the same name)."""
+
+
+def _run_variant(variant: str, folder: Path, out: Path, runs: PaperRuns) -> None:
+    """The MPC comparison cases again with the MPC of each preset's ``variant`` twin
+    (:data:`RELAXATION_VARIANTS`); the LQR has no soft limits."""
+    numbers: dict[str, dict] = getattr(runs, variant)
     for case in COMPARISONS:
         scenario = load_scenario(folder / case.scenario)
-        mpc = PRESETS[LITERAL_OF[scenario.preset]].mpc
+        mpc = PRESETS[RELAXATION_VARIANTS[variant][scenario.preset]].mpc
         settings = SimulationSettings(sensors=case.sensors, mpc=mpc)
-        literal = {
+        case_numbers = {
             c: run_scenario(scenario, replace(settings, controller=c)).metrics
             for c in MPC_CONTROLLERS
         }
         if "lqr" in runs.numbers.get(case.key, {}):
-            literal["lqr"] = runs.numbers[case.key]["lqr"]
-        runs.literal[case.key] = literal
-    (out / "literal_metrics.json").write_text(json.dumps(runs.literal, indent=1) + "\n")
+            case_numbers["lqr"] = runs.numbers[case.key]["lqr"]
+        numbers[case.key] = case_numbers
+    (out / f"{variant}_metrics.json").write_text(json.dumps(numbers, indent=1) + "\n")
 
 
 def _run_fuzzy(folder: Path, out: Path, runs: PaperRuns) -> None:
@@ -543,7 +553,8 @@ def _steps() -> list[tuple[str, Callable[[Path, Path, PaperRuns], None]]]:
         ("fig12", _run_fig12),
         ("table3", partial(_run_comparison, TABLE3)),
         ("seeds", _run_seeds),
-        ("literal", _run_literal),
+        ("literal", partial(_run_variant, "literal")),
+        ("fit", partial(_run_variant, "fit")),
     ]
 
 
@@ -606,13 +617,14 @@ def seeds_holding(claim: Claim, runs: PaperRuns) -> str:
     return f"{held} of {len(seeds)}"
 
 
-def literal_verdict(claim: Claim, runs: PaperRuns) -> str:
-    """The claim judged with the literal ``r = -/+1``: ``yes (+1.2 m)``; ``-`` for the cases
-    without MPC soft limits in play (Fig. 12, fusion) or not run."""
-    if claim.runs not in runs.literal:
+def variant_verdict(claim: Claim, numbers: Mapping[str, Mapping]) -> str:
+    """The claim judged on a relaxation variant's ``numbers`` (:attr:`PaperRuns.literal`,
+    :attr:`PaperRuns.fit`): ``yes (+1.2 m)``; ``-`` for the cases without MPC soft limits in
+    play (Fig. 12, fusion) or not run."""
+    if claim.runs not in numbers:
         return "-"
-    verdict = judge(claim, runs.literal)
-    return f"{'yes' if verdict.holds else '**no**'} ({margins(claim, runs.literal)})"
+    verdict = judge(claim, numbers)
+    return f"{'yes' if verdict.holds else '**no**'} ({margins(claim, numbers)})"
 
 
 def _claims_section(runs: PaperRuns) -> list[str]:
@@ -620,11 +632,12 @@ def _claims_section(runs: PaperRuns) -> list[str]:
     rows = [
         f"| {v.case} | {v.text} | {'yes' if v.holds else '**no**'} | "
         f"{margins(claim, runs.numbers)} | {seeds_holding(claim, runs)} | "
-        f"{literal_verdict(claim, runs)} | {v.paper} | {v.evidence} |"
+        f"{variant_verdict(claim, runs.literal)} | {variant_verdict(claim, runs.fit)} | "
+        f"{v.paper} | {v.evidence} |"
         for claim, v in zip(CLAIMS, verdicts, strict=True)
     ]
     head = (
-        "| case | claim | reproduced | margin | seeds holding | with r = -/+1 | "
+        "| case | claim | reproduced | margin | seeds holding | with r = -/+1 | with *-fit | "
         "the paper's numbers | our numbers |"
     )
     return [
@@ -635,10 +648,11 @@ def _claims_section(runs: PaperRuns) -> list[str]:
         "value; negative when it does not. Seeds holding: of the noisy-sensing cases (fused "
         f"sensors), how many of seeds 1-{ROBUSTNESS_SEEDS} keep the claim (the tables below "
         "show seed 1). With r = -/+1: the claim with the literal relaxation coefficients "
-        f"instead of the calibrated r = -/+{CALIBRATED_RELAXATION:g} (see *Calibration*).",
+        f"instead of the calibrated r = -/+{CALIBRATED_RELAXATION:g}; with *-fit: with the "
+        "grouped fit of the `*-fit` presets (see *Calibration*).",
         "",
         head,
-        "|---" * 8 + "|",
+        "|---" * 9 + "|",
         *rows,
         "",
         f"{sum(v.holds for v in verdicts)} of {len(verdicts)} claims reproduced. "
@@ -675,9 +689,12 @@ def _calibration_section(runs: PaperRuns) -> list[str]:
         f"{scored(runs.numbers)} with the calibrated r, {scored(runs.literal)} with the "
         "literal r = -/+1 (the `*-literal` presets). The `*-fit` presets relax only the input "
         f"families du, u by -/+{FIT_INPUT_RELAXATION:g} and the output families dd, dv, v by "
-        "the literal 1 (`acc-sumo calibrate --output-r 1`, `calibration/grouped/`): they fit "
-        "the printed numbers better, but the constant MPC then collides with stationary cars "
-        "in `acc-sumo check`, so they are not the default.",
+        "the literal 1 (`acc-sumo calibrate --output-r 1`, `calibration/grouped/`): score "
+        f"{scored(runs.fit)}, closer to the printed numbers, but the constant MPC then "
+        "collides with the stationary cars of `ncap_ad_stationary_130kmh` and `_80kmh` in "
+        "`acc-sumo check` (even with the AEB at 130 km/h), so they are not the default: the "
+        "paper's numbers ask for softer distance and closing-speed bounds than a "
+        "collision-free baseline allows.",
     ]
 
 

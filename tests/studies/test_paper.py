@@ -133,6 +133,7 @@ def test_claims_table_has_a_row_per_claim(report_tables, paper_dir):
         "margin",
         "seeds holding",
         "with r = -/+1",
+        "with *-fit",
         "the paper's numbers",
         "our numbers",
     ]
@@ -140,9 +141,9 @@ def test_claims_table_has_a_row_per_claim(report_tables, paper_dir):
     assert all(row[2] in ("yes", "**no**") for row in rows)
     gaps = {c: read_json(paper_dir / "paper_fig7" / c / "metrics.json") for c in CONTROLLERS}
     first = rows[0]  # Fig. 7: dynamic MPC keeps the largest minimum gap
-    assert first[6] == "min gap: lqr 8.2, constant 8.4, dynamic 10.4 m"
+    assert first[7] == "min gap: lqr 8.2, constant 8.4, dynamic 10.4 m"
     assert (
-        first[7]
+        first[8]
         == "min gap: " + ", ".join(f"{c} {shown(gaps[c]['min_gap_m'])}" for c in CONTROLLERS) + " m"
     )
     holds = max(gaps, key=lambda c: gaps[c]["min_gap_m"]) == "dynamic"
@@ -150,6 +151,12 @@ def test_claims_table_has_a_row_per_claim(report_tables, paper_dir):
     margin = gaps["dynamic"]["min_gap_m"] - max(gaps[c]["min_gap_m"] for c in ("lqr", "constant"))
     assert first[3].startswith(f"{margin:+.3g} m (")  # the margin, positive when it holds
     assert first[4] == "-"  # ideal sensing: no seeds to count
+    # the variants' columns are judged on their own runs (the LQR's shared)
+    for column, name in ((5, "literal"), (6, "fit")):
+        fig7 = read_json(paper_dir / f"{name}_metrics.json")["fig7"]
+        best = max(fig7, key=lambda c: fig7[c]["min_gap_m"])
+        assert first[column].startswith("yes (" if best == "dynamic" else "**no** ("), first
+        assert fig7["lqr"] == gaps["lqr"]
     for row, claim in zip(rows, CLAIMS, strict=True):
         if claim.runs in ("table3", "fig12", "fusion"):
             assert re.fullmatch(r"\d+ of 10", row[4]), row
