@@ -239,31 +239,61 @@ def gate_cost(radar: Sequence[Track], camera: Sequence[Track], params: FusionPar
     """``D^2`` of every radar/camera pair: Eq. (6) with the paper's ``S``, or, under the highway
     rule, with ``S`` at each radar track's range and ``inf`` where the speeds differ by more
     than the speed gate."""
-    highway = params.highway
-    if highway is None:
+    if params.highway is None:
         radar_xy = np.array([[t.x_m, t.y_m] for t in radar]).reshape(-1, 2)
         camera_xy = np.array([[t.x_m, t.y_m] for t in camera]).reshape(-1, 2)
         return mahalanobis_sq(radar_xy, camera_xy, params.covariance)
-    cost = np.empty((len(radar), len(camera)))
-    for i, track in enumerate(radar):
-        S = highway.covariance(track.x_m, params.long_sigma_m, params.lat_sigma_m)
-        cost[i] = [
-            math.inf
-            if abs(track.vx_mps - c.vx_mps) > highway.speed_gate_mps
-            else _diagonal_mahalanobis_sq(track, c, S)
-            for c in camera
-        ]
-    return cost
+    return np.array(_highway_costs(radar, camera, params), dtype=float).reshape(
+        len(radar), len(camera)
+    )
+
+
+def _highway_costs(
+    radar: Sequence[Track], camera: Sequence[Track], params: FusionParams
+) -> list[list[float]]:
+    """:func:`gate_cost` under the highway rule as rows of plain floats (a few tracks: numpy's
+    per-call overhead cost more than the arithmetic)."""
+    highway = params.highway
+    rows = []
+    for track in radar:
+        s_xx, s_yy = highway.variances(track.x_m, params.long_sigma_m, params.lat_sigma_m)
+        rows.append(
+            [
+                math.inf
+                if abs(track.vx_mps - c.vx_mps) > highway.speed_gate_mps
+                else _diagonal_mahalanobis_sq(track, c, s_xx, s_yy)
+                for c in camera
+            ]
+        )
+    return rows
+
+
+def _assign(costs: list[list[float]], n_columns: int, gate: float) -> list[tuple[int, int]]:
+    """:func:`gnn_assign` of a cost matrix given as rows, the one-row or one-column case (most
+    cycles) in plain floats: the in-gate entry of least cost, the first of equal ones, as
+    ``numpy.argmin`` takes it."""
+    if not costs or n_columns == 0:
+        return []
+    if len(costs) > 1 and n_columns > 1:
+        return gnn_assign(np.array(costs, dtype=float), gate)
+    flat = [c for row in costs for c in row]
+    best, k = math.inf, 0
+    for index, c in enumerate(flat):
+        if math.isfinite(c) and c <= gate and c < best:
+            best, k = c, index
+    if best == math.inf:
+        return []
+    return [(k, 0)] if n_columns == 1 else [(0, k)]
 
 
 def _diagonal_mahalanobis_sq(
-    a: Track | FusedObject, b: Track | FusedObject, S: np.ndarray
+    a: Track | FusedObject, b: Track | FusedObject, s_xx: float, s_yy: float
 ) -> float:
-    """Eq. (6) for one pair and a diagonal ``S`` (the highway rule's), in plain floats: the
-    very products :func:`mahalanobis_sq` forms (the inverse of a diagonal is its reciprocals),
-    without numpy's overhead on a 2-vector."""
+    """Eq. (6) for one pair and a diagonal ``S = diag(s_xx, s_yy)`` (the highway rule's), in
+    plain floats: the very products :func:`mahalanobis_sq` forms (the inverse of a diagonal is
+    its reciprocals), without numpy's overhead on a 2-vector."""
     dx, dy = a.x_m - b.x_m, a.y_m - b.y_m
-    return dx * (1.0 / float(S[0, 0])) * dx + dy * (1.0 / float(S[1, 1])) * dy
+    return dx * (1.0 / s_xx) * dx + dy * (1.0 / s_yy) * dy
 
 
 def _duplicates(track: Track, kept: Sequence[FusedObject], params: FusionParams) -> bool:
@@ -277,11 +307,11 @@ def _duplicates(track: Track, kept: Sequence[FusedObject], params: FusionParams)
     for obj in kept:
         if abs(obj.vx_mps - track.vx_mps) > highway.speed_gate_mps:
             continue
-        S = highway.covariance(obj.x_m, params.long_sigma_m, params.lat_sigma_m)
+        s_xx, s_yy = highway.variances(obj.x_m, params.long_sigma_m, params.lat_sigma_m)
         if obj.source != "radar":
             # The camera already has a partner here: a second camera track outside the gate is
             # the camera telling two bodies apart.
-            if _diagonal_mahalanobis_sq(obj, track, S) <= params.gate_threshold:
+            if _diagonal_mahalanobis_sq(obj, track, s_xx, s_yy) <= params.gate_threshold:
                 return True
             continue
         # The 99 % gate of Eq. (6) decides whether to *fuse* two readings; a true pair it
@@ -290,7 +320,7 @@ def _duplicates(track: Track, kept: Sequence[FusedObject], params: FusionParams)
         # second car a few metres nearer, in path: a phantom target. No second body can stand
         # that close to the radar's, at its lateral position and speed, without the radar
         # tracking it too (and that track would have taken the camera's as its pair).
-        dx_max, dy_max = (highway.duplicate_sigmas * math.sqrt(float(v)) for v in np.diag(S))
+        dx_max, dy_max = (highway.duplicate_sigmas * math.sqrt(v) for v in (s_xx, s_yy))
         if abs(obj.x_m - track.x_m) <= dx_max and abs(obj.y_m - track.y_m) <= dy_max:
             return True
     return False
@@ -312,7 +342,8 @@ def fuse_highway(
     """
     radar, camera = tuple(radar_tracks), tuple(camera_tracks)
     evidence = evidence or {}
-    pairs = gnn_assign(gate_cost(radar, camera, params), params.gate_threshold)
+    costs = _highway_costs(radar, camera, params)
+    pairs = _assign(costs, len(camera), params.gate_threshold)
     matched_radar = {i for i, _ in pairs}
     matched_camera = {j for _, j in pairs}
     kept = [fuse_pair(radar[i], camera[j], params) for i, j in pairs]

@@ -230,9 +230,15 @@ class HighwayParams:
     def covariance(self, x_m: float, long_sigma_m: float, lat_sigma_m: float) -> np.ndarray:
         """``S`` of Eq. (6) at range ``x_m``: the paper's constant sigmas plus the camera's range
         noise and the radar's azimuth noise there (added in quadrature)."""
+        return np.diag(self.variances(x_m, long_sigma_m, lat_sigma_m))
+
+    def variances(
+        self, x_m: float, long_sigma_m: float, lat_sigma_m: float
+    ) -> tuple[float, float]:
+        """The diagonal of :meth:`covariance` as plain floats ``(S_xx, S_yy)`` (m^2)."""
         long_sq = long_sigma_m**2 + (self.camera_long_sigma_per_m * x_m) ** 2
         lat_sq = lat_sigma_m**2 + (self.radar_lat_sigma_per_m * x_m) ** 2
-        return np.diag([long_sq, lat_sq])
+        return long_sq, lat_sq
 
     def lateral_noise_sq(self, x_m: float) -> float:
         """Variance of one radar lateral reading at range ``x_m`` (m^2): wander and azimuth."""

@@ -7,6 +7,7 @@ import pytest
 
 from acc_sumo.sensors.fusion import (
     DecisionFusion,
+    _assign,
     FusionParams,
     fuse,
     fuse_pair,
@@ -94,6 +95,18 @@ def test_gnn_rectangular(cost, expected):
 @pytest.mark.parametrize("shape", [(0, 3), (3, 0), (0, 0)], ids=["0x3", "3x0", "0x0"])
 def test_gnn_empty(shape):
     assert gnn_assign(np.zeros(shape), gate=9.21) == []
+
+
+def test_plain_float_assignment_is_gnn_assign():
+    """The highway rule's plain-float path picks exactly the pairs of :func:`gnn_assign`,
+    ties, gated-out, NaN and infinite entries included."""
+    rng = np.random.default_rng(3)
+    values = [0.5, 1.0, 1.0, 9.21, 9.22, 30.0, np.inf, np.nan]
+    shapes = [(0, 0), (0, 2), (2, 0), (1, 1), (1, 4), (4, 1), (2, 2), (3, 2), (2, 5)]
+    for _ in range(300):
+        n, m = shapes[rng.integers(len(shapes))]
+        cost = rng.choice(values, size=(n, m))
+        assert _assign(cost.tolist(), m, 9.21) == gnn_assign(cost, gate=9.21), cost
 
 
 # --- Eq. (7) and Eq. (8) ----------------------------------------------------------------------
