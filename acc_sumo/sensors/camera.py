@@ -105,7 +105,7 @@ class CameraModel:
         for x_s, obj_id, y_s, obj in in_view:
             if rng.random() >= s.detection_probability:
                 continue
-            e_x, e_y, e_v = (float(e) for e in self._noise.draw(obj.id, t_s))
+            e_x, e_y, e_v = self._noise.draw(obj.id, t_s)
             sigma_x = max(s.long_sigma_floor_m, s.long_sigma_fraction * x_s)
             detections.append(
                 Detection(

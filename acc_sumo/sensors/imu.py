@@ -98,6 +98,10 @@ class IdealImu:
         return float(a_true_mps2)
 
 
+NOISE_BLOCK = 256
+"""IMU noise samples drawn per call of the random generator (2.56 s at 100 Hz)."""
+
+
 class Imu:
     """Noisy, biased, sampled and filtered longitudinal acceleration.
 
@@ -132,6 +136,7 @@ class Imu:
         """Restart the random stream, draw the run's bias, forget the samples and the filter."""
         self._rng = np.random.default_rng([self.seed, IMU_SEED_STREAM])
         self._bias = float(self._rng.normal(0.0, self.settings.bias_sigma_mps2))
+        self._noise: list[float] = []  # drawn ahead, NOISE_BLOCK at a time, used first to last
         self._last: tuple[float, float] | None = None  # (t_s, a_true) of the previous read
         self._next_sample = 0
         self._t0_s = 0.0
@@ -148,7 +153,7 @@ class Imu:
             t_k = self._t0_s + self._next_sample * s.sample_period_s
             share = 1.0 if t_s <= t_prev else (t_k - t_prev) / (t_s - t_prev)
             truth = a_prev + min(max(share, 0.0), 1.0) * (a_true_mps2 - a_prev)
-            raw = truth + self._bias + float(self._rng.normal(0.0, s.noise_sigma_mps2))
+            raw = truth + self._bias + self._next_noise()
             if self._filtered is None:
                 self._filtered = raw
             else:
@@ -156,6 +161,15 @@ class Imu:
             self._next_sample += 1
         self._last = (t_s, a_true_mps2)
         return float(self._filtered) if self._filtered is not None else float(a_true_mps2)
+
+    def _next_noise(self) -> float:
+        """The next sample's white noise (m/s^2). Drawn :data:`NOISE_BLOCK` at a time: the
+        stream is the IMU's own, and ``normal(0, sigma, size=n)`` gives the very values of
+        ``n`` scalar draws in turn, so the readings are those of one draw per sample."""
+        if not self._noise:
+            block = self._rng.normal(0.0, self.settings.noise_sigma_mps2, size=NOISE_BLOCK)
+            self._noise = block.tolist()[::-1]  # popped from the end: first drawn, first used
+        return self._noise.pop()
 
 
 def make_imu(sensors: str, settings: ImuSettings, seed: int) -> Imu | IdealImu:

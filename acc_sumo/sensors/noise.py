@@ -44,6 +44,6 @@ class CorrelatedNoise:
             t_previous, e_previous = previous
             phi = math.exp(-max(t_s - t_previous, 0.0) / self.time_constant_s)
             scale = math.sqrt(1.0 - phi * phi)
-            value = tuple(phi * e + scale * n for e, n in zip(e_previous, fresh, strict=True))
+            value = tuple([phi * e + scale * n for e, n in zip(e_previous, fresh, strict=True)])
         self._state[key] = (t_s, value)
         return value

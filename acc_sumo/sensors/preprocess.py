@@ -500,25 +500,35 @@ class TrackPreprocessor:
         self._candidates = candidates
 
     def _track(self, history: _History) -> Track:
-        """Rule 6: the mean-filtered output of one valid track."""
+        """Rule 6: the mean-filtered output of one valid track.
+
+        One pass over the window: each sample (carried to the newest one's time with the
+        track's motion under ``lag_free_mean``, Eq. 5) summed left to right, as :func:`_mean`
+        sums, so the means are the same floats."""
         samples = history.samples
         t_last = samples[-1].t_s
-        x = [s.x_m for s in samples]
-        y = [s.y_m for s in samples]
-        vx = [s.vx_mps for s in samples]
+        sum_x = sum_y = sum_vx = 0.0
         if self.params.lag_free_mean:  # each sample carried to t_last with the track's motion
             a_mps2, vy_mps = history.ax_mps2, history.vy_mps
-            for i, s in enumerate(samples):
+            for s in samples:
                 age_s = t_last - s.t_s
-                x[i], vx[i] = predict_constant_acceleration(s.x_m, s.vx_mps, a_mps2, age_s)
-                y[i] = s.y_m + vy_mps * age_s
+                x_m, vx_mps = predict_constant_acceleration(s.x_m, s.vx_mps, a_mps2, age_s)
+                sum_x += x_m
+                sum_y += s.y_m + vy_mps * age_s
+                sum_vx += vx_mps
+        else:
+            for s in samples:
+                sum_x += s.x_m
+                sum_y += s.y_m
+                sum_vx += s.vx_mps
+        n = len(samples)
         return Track(
             sensor=self.sensor,
             track_id=history.track_id,
             t_s=t_last,
-            x_m=_mean(x),
-            y_m=_mean(y),
-            vx_mps=_mean(vx),
+            x_m=sum_x / n,
+            y_m=sum_y / n,
+            vx_mps=sum_vx / n,
             ax_mps2=history.ax_mps2,
             predicted=samples[-1].predicted,
         )

@@ -134,7 +134,7 @@ class RadarModel:
             if rng.random() >= s.detection_probability:
                 continue
             track = self._tracks[obj_id]
-            e_r, e_az, e_v = (float(e) for e in self._noise.draw(obj.id, t_s))
+            e_r, e_az, e_v = self._noise.draw(obj.id, t_s)
             r_meas = r + s.range_sigma_m * e_r
             az_meas = math.atan2(y_s, x_s) + sigma_az * e_az
             slots[track.slot - 1] = Detection(

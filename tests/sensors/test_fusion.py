@@ -7,8 +7,8 @@ import pytest
 
 from acc_sumo.sensors.fusion import (
     DecisionFusion,
-    _assign,
     FusionParams,
+    _assign,
     fuse,
     fuse_pair,
     gnn_assign,
