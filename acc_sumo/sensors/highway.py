@@ -232,9 +232,7 @@ class HighwayParams:
         noise and the radar's azimuth noise there (added in quadrature)."""
         return np.diag(self.variances(x_m, long_sigma_m, lat_sigma_m))
 
-    def variances(
-        self, x_m: float, long_sigma_m: float, lat_sigma_m: float
-    ) -> tuple[float, float]:
+    def variances(self, x_m: float, long_sigma_m: float, lat_sigma_m: float) -> tuple[float, float]:
         """The diagonal of :meth:`covariance` as plain floats ``(S_xx, S_yy)`` (m^2)."""
         long_sq = long_sigma_m**2 + (self.camera_long_sigma_per_m * x_m) ** 2
         lat_sq = lat_sigma_m**2 + (self.radar_lat_sigma_per_m * x_m) ** 2

@@ -11,7 +11,7 @@ import pytest
 from shipped_runs import SCENARIOS
 
 from acc_sumo.scenario import ScenarioError, load_scenario
-from acc_sumo.sensors.imu import IdealImu, Imu, ImuSettings, make_imu
+from acc_sumo.sensors.imu import IMU_SEED_STREAM, IdealImu, Imu, ImuSettings, make_imu
 from acc_sumo.simulation import SimulationSettings, run_scenario
 
 DT_S = 0.05
@@ -29,6 +29,19 @@ def test_white_noise_has_the_set_sigma_and_no_mean() -> None:
     assert np.std(error) == pytest.approx(0.05, rel=0.05)
     # Independent from one control step to the next (the reading is the newest sample).
     assert abs(np.corrcoef(error[1:], error[:-1])[0, 1]) < 0.05
+
+
+def test_each_sample_takes_the_next_scalar_draw_of_the_imus_own_stream() -> None:
+    """The noise is drawn in blocks (speed), yet every sample gets the very value one scalar
+    ``normal`` draw per sample would give, across block boundaries."""
+    imu = Imu(NOISE_ONLY, seed=5)
+    readings = read_series(imu, np.full(400, 1.0))  # 1,996 samples at 100 Hz: 7 blocks
+    rng = np.random.default_rng([5, IMU_SEED_STREAM])
+    bias = float(rng.normal(0.0, 0.0))
+    draws = [float(rng.normal(0.0, NOISE_ONLY.noise_sigma_mps2)) for _ in range(5 * 400)]
+    # the first reading takes sample 0, each later one samples 5k-4 .. 5k and shows 5k
+    expected = [1.0 + bias + draws[5 * k] for k in range(400)]
+    assert readings.tolist() == expected
 
 
 def test_bias_is_constant_within_a_run_and_spread_over_seeds() -> None:
