@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -394,9 +393,7 @@ def _command_calibrate(args: argparse.Namespace) -> int:
 
     grid = args.grid or DEFAULT_GRID
     try:
-        check_grid(grid, args.seeds)
-        if args.output_r is not None and not (math.isfinite(args.output_r) and args.output_r > 0):
-            raise ValueError(f"--output-r must be positive and finite, got {args.output_r}")
+        check_grid(grid, args.seeds, args.output_r)
     except ValueError as error:
         raise UserInputError(str(error)) from None
     if args.workers is not None and args.workers < 1:

@@ -107,10 +107,7 @@ def paper_mpc(r_input: float = CALIBRATED_RELAXATION, r_output: float | None = N
     ``r_output``, for the input families ``du, u`` only and ``-/+r_output`` for ``dd, dv, v``."""
     if r_output is None:
         return MpcParams(relaxation=(-r_input, r_input))
-    return MpcParams(
-        relaxation=(-r_output, r_output),
-        family_relaxation=grouped_relaxation(r_output, r_input),
-    )
+    return MpcParams(family_relaxation=grouped_relaxation(r_output, r_input))
 
 
 def _paper_presets(suffix: str, mpc: MpcParams) -> dict[str, ControllerPreset]:

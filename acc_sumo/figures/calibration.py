@@ -19,20 +19,39 @@ CONTROLLERS = ("constant", "dynamic")
 
 
 def plot_score_vs_r(
-    r: Sequence[float], score: Sequence[float], chosen: float, path: str | Path
+    r: Sequence[float],
+    score: Sequence[float],
+    chosen: float,
+    path: str | Path,
+    keeps_claims: Sequence[bool] | None = None,
+    r_label: str = "relaxation coefficient r (Eq. 22)",
 ) -> Path:
-    """The calibration score (mean |ln(ours/paper)|) against ``r``, the chosen ``r`` marked."""
-    figure = Figure(figsize=(6.0, 3.6))
+    """The calibration score (mean |ln(ours/paper)|) against ``r``, the chosen ``r`` marked;
+    with ``keeps_claims``, the values of ``r`` that lose a required claim drawn hollow (the
+    choice skips them)."""
+    figure = Figure(figsize=(6.4, 3.8))
     axes = figure.subplots()
-    values = pd.Series(list(score), index=list(r)).sort_index()
-    finite = values[values.map(math.isfinite)]
-    axes.plot(finite.index, finite.values, marker="o", color="black")
+    keeps = [True] * len(r) if keeps_claims is None else [bool(k) for k in keeps_claims]
+    values = pd.DataFrame({"score": list(score), "keeps": keeps}, index=list(r)).sort_index()
+    finite = values[values["score"].map(math.isfinite)]
+    axes.plot(finite.index, finite["score"], color="black", zorder=1)
+    held, lost = finite[finite["keeps"]], finite[~finite["keeps"]]
+    axes.scatter(held.index, held["score"], color="black", zorder=2, label="keeps the claims")
+    if len(lost):
+        axes.scatter(
+            lost.index,
+            lost["score"],
+            facecolors="white",
+            edgecolors="black",
+            zorder=2,
+            label="loses a required claim",
+        )
     axes.axvline(chosen, color="tab:red", linestyle="--", label=f"chosen r = {chosen:g}")
     axes.axvline(1.0, color="grey", linestyle=":", label="literal r = 1")
     axes.set_xscale("log")
-    axes.set_xlabel("relaxation coefficient r (Eq. 22), log scale")
+    axes.set_xlabel(f"{r_label}, log scale")
     axes.set_ylabel("score: mean |ln(ours / paper)|")
-    axes.set_title("Calibration of the soft constraints against the paper's 16 numbers")
+    axes.set_title("Score against the paper's 16 printed MPC numbers", fontsize="medium")
     axes.grid(True, alpha=0.3)
     axes.legend(loc="best", fontsize="small")
     figure.tight_layout()
@@ -40,7 +59,11 @@ def plot_score_vs_r(
 
 
 def plot_metrics_vs_r(
-    table: pd.DataFrame, panels: Sequence[Panel], chosen: float, path: str | Path
+    table: pd.DataFrame,
+    panels: Sequence[Panel],
+    chosen: float,
+    path: str | Path,
+    r_label: str = "r",
 ) -> Path:
     """One panel per scored metric: constant and dynamic MPC against ``r`` (log axis), the
     paper's printed values as horizontal lines in the controller's colour (two dashed lines
@@ -65,6 +88,6 @@ def plot_metrics_vs_r(
     for axes in grid.ravel()[len(panels) :]:
         axes.set_visible(False)
     grid[0, 0].legend(fontsize="x-small")
-    figure.suptitle("Ours (points) against r; the paper's value (lines); chosen r (red)")
+    figure.suptitle(f"Ours (points) against {r_label}; the paper's value (lines); chosen r (red)")
     figure.tight_layout()
     return save_png(figure, path)

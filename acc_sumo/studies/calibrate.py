@@ -188,8 +188,11 @@ def metric_value(metrics: Mapping, case: str, metric: str) -> tuple[str, float |
     return metric, None if value is None else float(value)
 
 
-def check_grid(grid: Sequence[float], seeds: int) -> None:
-    """Raise :class:`ValueError` for an unusable grid or seed count (the CLI: exit 2)."""
+def check_grid(grid: Sequence[float], seeds: int, output_r: float | None = None) -> None:
+    """Raise :class:`ValueError` for an unusable grid, seed count or output ``r`` (the CLI:
+    exit 2)."""
+    if output_r is not None and not (math.isfinite(output_r) and output_r > 0):
+        raise ValueError(f"--output-r must be positive and finite, got {output_r}")
     if not grid:
         raise ValueError("--grid needs at least one value of r")
     bad = [r for r in grid if not (math.isfinite(r) and r > 0)]
@@ -476,8 +479,20 @@ def write_outputs(out: Path, table: pd.DataFrame) -> tuple[pd.Series, bool]:
     }
     (out / "chosen.json").write_text(json.dumps(summary, indent=2) + "\n")
     panels = [(label, [c.column, d.column], [c.paper, d.paper]) for label, c, d in _pairs()]
-    plot_score_vs_r(table["r"], table["score"], float(chosen["r"]), out / "score_vs_r.png")
-    plot_metrics_vs_r(table, panels, float(chosen["r"]), out / "metrics_vs_r.png")
+    r_label = (
+        f"r of the input families du, u (outputs at {float(table['r_output'].iloc[0]):g})"
+        if grouped(table)
+        else "relaxation coefficient r (Eq. 22), all five families"
+    )
+    plot_score_vs_r(
+        table["r"],
+        table["score"],
+        float(chosen["r"]),
+        out / "score_vs_r.png",
+        keeps_claims(table),
+        r_label,
+    )
+    plot_metrics_vs_r(table, panels, float(chosen["r"]), out / "metrics_vs_r.png", r_label)
     return chosen, constrained
 
 
@@ -495,9 +510,7 @@ def run_calibration(
     all). Returns the table, the chosen row and whether it keeps every Fig. 7/8 claim. Raises
     :class:`ValueError` for a bad grid, ``FileNotFoundError`` without the scenario files,
     :class:`BatchError` when runs fail."""
-    check_grid(grid, seeds)
-    if output_r is not None and not (math.isfinite(output_r) and output_r > 0):
-        raise ValueError(f"--output-r must be positive and finite, got {output_r}")
+    check_grid(grid, seeds, output_r)
     specs = plan(grid, seeds, scenarios, output_r)
     batch = out / "batch"
     if batch.exists():

@@ -836,7 +836,7 @@ def _why_mpc_magnitudes(runs: PaperRuns) -> str | None:
     if not harder or not du_active or not u_active:
         return None
     mpc = PRESETS["experiment"].mpc
-    (r_min, r_max), du, u = mpc.relaxation, mpc.du_bounds_mps2[1], mpc.u_bounds_mps2[1]
+    (r_min, r_max), du, u = mpc.relaxation_of("du"), mpc.du_bounds_mps2[1], mpc.u_bounds_mps2[1]
     peaks = "; ".join(
         f"max {'acceleration' if verb == 'accelerate' else 'deceleration'} {text} m/s^2"
         for verb, text in harder

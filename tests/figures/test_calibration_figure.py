@@ -22,3 +22,8 @@ def test_score_and_metric_figures_are_written(tmp_path):
     panels = [("metric a", ["a.constant", "a.dynamic"], [(2.0,), (1.0, 1.2)])]
     metrics = plot_metrics_vs_r(table, panels, 0.5, tmp_path / "metrics.png")
     assert score.read_bytes()[:8] == PNG and metrics.read_bytes()[:8] == PNG
+    # with the claims: the values that lose one are drawn hollow, the axis says which r
+    marked = plot_score_vs_r(
+        table["r"], table["score"], 1.0, tmp_path / "marked.png", [True, False, False], "r_in"
+    )
+    assert marked.read_bytes()[:8] == PNG
