@@ -78,7 +78,10 @@ stationary car of ``maneuvers/ncap_ad_stationary_130kmh`` (3.82 m at r = 1): acq
 145 m ahead it first accelerates toward it (dd = +70 m outweighs dv = -36 m/s with equal
 weights), and the stiffer move limit then builds the braking up too late; capping at the set
 speed (``--limit-to-set-speed``) removes the acceleration but not the late braking (1.84 m);
-the AEB (``--aeb``) stops it 3.18 m behind. The dynamic MPC passes (3.39 m).
+the AEB (``--aeb``) stops it 3.18 m behind. The dynamic MPC passes (3.39 m). Relaxing only
+dd's upper bound more (``r_max`` of dd 1.5-8, the "falling behind" side of Eq. 18) gives
+2.01-2.04 m at a score of 0.354: a pass by centimetres, so not adopted. The car is confirmed
+0.75 s after it enters the radar's 174 m range (at 146 m; the camera sees 80 m).
 Slack cost ``1/2 gamma eps^2`` (Eq. 24): this r = 0.25 is issue 14's r = 0.354 (times sqrt 2)."""
 LITERAL_RELAXATION: float = 1.0
 """The literal reading of Eq. (22): ``r = -/+1``, each bound relaxed by ``eps`` in its own unit
