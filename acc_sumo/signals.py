@@ -11,10 +11,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from acc_sumo.checks import require
+
 
 @dataclass(frozen=True)
 class Timing:
-    """The run's two rates (STYLE point 2: decision and integration rates are separate settings)."""
+    """The run's two rates: the decision (control) rate and the plant's integration rate."""
 
     step_s: float = 0.05
     """Control period = SUMO step = the MPC's ``T_s`` (Eq. 14; open in the paper, 0.05 s matches
@@ -23,18 +25,16 @@ class Timing:
     """Plant integration step; ``step_s`` must be a whole multiple of it."""
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.step_s) and self.step_s > 0.0):
-            raise ValueError(f"step_s must be a positive number of seconds, got {self.step_s!r}")
-        if not (math.isfinite(self.plant_substep_s) and self.plant_substep_s > 0.0):
-            raise ValueError(
-                "plant_substep_s must be a positive number of seconds, "
-                f"got {self.plant_substep_s!r}"
-            )
-        if not is_whole_multiple(self.step_s, self.plant_substep_s):
-            raise ValueError(
-                f"step_s = {self.step_s:g} s is not a whole multiple of the plant sub-step "
-                f"{self.plant_substep_s:g} s"
-            )
+        for name in ("step_s", "plant_substep_s"):
+            value = getattr(self, name)
+            positive = math.isfinite(value) and value > 0.0
+            require(positive, self, name, "a positive number of seconds")
+        require(
+            is_whole_multiple(self.step_s, self.plant_substep_s),
+            self,
+            "step_s",
+            f"a whole multiple of the plant sub-step {self.plant_substep_s:g} s",
+        )
 
     @property
     def substeps(self) -> int:
@@ -62,7 +62,7 @@ class HostState:
 
 @dataclass(frozen=True)
 class Target:
-    """The in-path target as the perception layer reports it (SPEC section 9)."""
+    """The in-path target as the perception layer reports it (the fused target, Sec. 3)."""
 
     gap_m: float
     """``d``: ego front bumper to target rear bumper."""

@@ -1,10 +1,11 @@
 """The closed loop of Fig. 1, one control step at a time.
 
-Signal flow of one step (STYLE point 2), :meth:`ClosedLoop.step`: SUMO traffic truth ->
-perception -> upper controller (mode, spacing, follow law) -> lower controller -> trace; then
-the plant integrates one control period and SUMO moves the traffic, with the ego placed where
-the plant says. The control period (the scenario's ``step_s`` = SUMO's step) and the plant
-sub-step are one :class:`~acc_sumo.signals.Timing`, given to every block at construction.
+Signal flow of one step (:class:`ClosedLoop`): SUMO traffic truth -> sensors -> fusion ->
+target -> upper controller (mode, spacing, follow law) -> safety layer -> lower controller ->
+trace; then the plant integrates one control period and SUMO moves the traffic, with the ego
+placed where the plant says. One run loop (:class:`_RunLoop`) steps it, or SUMO's own model
+(:class:`SumoPeerLoop`). The control period (the scenario's ``step_s`` = SUMO's step) and the
+plant sub-step are one :class:`~acc_sumo.signals.Timing`, given to every block at construction.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from typing import ClassVar
 
 import pandas as pd
 
+from acc_sumo.checks import require_one_of
 from acc_sumo.controller import (
     PRESETS,
     SUMO_PEERS,
@@ -101,8 +103,7 @@ class SimulationSettings:
     or ``exact`` (the Mamdani inference at every step, about 10x slower)."""
 
     def __post_init__(self) -> None:
-        if self.sensors not in SENSORS:
-            raise ValueError(f"unknown sensors {self.sensors!r}; choose one of {SENSORS}")
+        require_one_of(self, "sensors", SENSORS)
 
     def preset(self, scenario: Scenario) -> ControllerPreset:
         """The scenario's controller preset, with :attr:`mpc` in place of its MPC if given."""
@@ -169,12 +170,102 @@ def make_safety_layer(scenario: Scenario, settings: SimulationSettings) -> Safet
     return SafetyLayer(authority, AebParams() if aeb else None, settings.timing(scenario))
 
 
-class ClosedLoop:
-    """The blocks of Fig. 1 for one run, and the trace they write."""
+class _RunLoop:
+    """What every run shares, written once: the step loop with its deadline, progress and
+    end-of-run reasons, and the assembly of ``metrics.json``. A subclass gives the two phases of
+    a step: :meth:`sense_and_decide` (the world at ``truth.t_s`` -> the trace row) and
+    :meth:`act` (the world moves one control period)."""
+
+    sensors: str
+    """``sensors`` of ``metrics.json``: what perceived the world."""
+
+    def __init__(self, scenario: Scenario, settings: SimulationSettings, mpc: MpcParams) -> None:
+        self.scenario, self.settings = scenario, settings
+        self.timing = settings.timing(scenario)
+        self.in_path = InPathParams(ego_width_m=scenario.ego.width_m)
+        self.mpc = mpc
+        """The MPC whose bounds the metrics count exceedances against."""
+        self.target: Target | None = None
+        """The perception's target of the last step (sumo-gui highlights it)."""
+
+    def start(self, traffic: SumoTraffic) -> TrafficTruth:
+        """SUMO started and every block at its start; the truth at t = 0."""
+        raise NotImplementedError
+
+    def sense_and_decide(self, truth: TrafficTruth) -> dict:
+        """The step at ``truth.t_s`` up to the commands; its trace row."""
+        raise NotImplementedError
+
+    def act(self, traffic: SumoTraffic) -> TrafficTruth:
+        """Carry out the step's commands for one control period; the truth after it."""
+        raise NotImplementedError
+
+    @property
+    def x_ego_m(self) -> float:
+        """The ego's front bumper along the road, by whoever moves it."""
+        raise NotImplementedError
+
+    def block_metrics(self, trace: pd.DataFrame) -> dict:
+        """``metrics.json`` entries of the blocks of this loop (none by default)."""
+        return {}
+
+    def run(self, traffic: SumoTraffic, progress: Callable[[float], None] | None) -> str:
+        """Step until the scenario's end, a collision or the road's end; how it ended."""
+        deadline = _Deadline(self.settings.timeout_s)
+        truth = self.start(traffic)
+        n_steps = round(self.scenario.duration_s / self.timing.step_s)
+        for k in range(n_steps + 1):
+            row = self.sense_and_decide(truth)
+            traffic.show_target(truth, self.target)
+            if progress is not None:
+                progress(truth.t_s)
+            ended_by = self._ended_by(row, truth, last_step=k == n_steps)
+            if ended_by is not None:
+                return ended_by
+            deadline.check(truth.t_s)
+            truth = self.act(traffic)
+        return "duration"
+
+    def _ended_by(self, row: dict, truth: TrafficTruth, last_step: bool) -> str | None:
+        if row["collision"]:
+            return "collision"
+        end = _end_of_way(self.scenario, self.x_ego_m, truth)
+        if end is not None:
+            return end
+        return "duration" if last_step else None
+
+    def metrics(self, trace: pd.DataFrame, ended_by: str, wall_time_s: float) -> dict:
+        """``metrics.json`` of the run: the trace's metrics, the blocks' own, what ran."""
+        scenario, settings = self.scenario, self.settings
+        context = RunContext(
+            step_s=self.timing.step_s,
+            set_speed_mps=scenario.ego.set_speed_mps,
+            vehicle=settings.vehicle,
+            mpc=self.mpc,
+        )
+        return {
+            **run_metrics(trace, context),
+            **self.block_metrics(trace),
+            "ended_by": ended_by,
+            "controller": settings.controller,
+            "sensors": self.sensors,
+            "preset": scenario.preset,
+            "scenario": scenario.title,
+            "wall_time_s": wall_time_s,
+        }
+
+
+class ClosedLoop(_RunLoop):
+    """The blocks of Fig. 1 for one run, and the trace they write.
+
+    One step, in signal-flow order: traffic truth -> sensors -> fusion -> target -> upper
+    controller -> safety layer -> lower controller (:meth:`step`), then plant -> SUMO
+    (:meth:`act`)."""
 
     def __init__(self, scenario: Scenario, settings: SimulationSettings) -> None:
-        self.scenario, self.settings = scenario, settings
-        self.timing = timing = settings.timing(scenario)
+        super().__init__(scenario, settings, settings.preset(scenario).mpc)
+        timing = self.timing
+        self.sensors = settings.sensors
         self.faults = FaultSchedule(tuple(Fault(**vars(f)) for f in scenario.faults))
         self.perception: Perception = make_perception(
             settings.sensors, scenario.sensors, scenario.seed, scenario.ego.width_m
@@ -186,10 +277,9 @@ class ClosedLoop:
         self.imu = make_imu(settings.sensors, scenario.sensors.imu, scenario.seed)
         self.plant = ElectricVehiclePlant(settings.vehicle, settings.actuators, timing)
         self.safety = make_safety_layer(scenario, settings)
-        self.in_path = InPathParams(ego_width_m=scenario.ego.width_m)
         self.recorder = TraceRecorder(timing)
-        self.target: Target | None = None
-        """The perception's target of the last step (sumo-gui highlights it)."""
+        self.ego = self.plant.state
+        self._command: ActuatorCommand | None = None
 
     def reset(self) -> PlantState:
         """Every block back to its start; the ego at its scenario position and speed."""
@@ -198,29 +288,49 @@ class ClosedLoop:
         self.safety.reset()
         self.lower.reset()
         self.imu.reset()
-        ego = self.plant.reset(self.scenario.ego_start_m, self.scenario.ego.speed_mps)
-        self.recorder.reset(ego.a_mps2)
-        return ego
+        self.ego = self.plant.reset(self.scenario.ego_start_m, self.scenario.ego.speed_mps)
+        self.recorder.reset(self.ego.a_mps2)
+        return self.ego
+
+    def start(self, traffic: SumoTraffic) -> TrafficTruth:
+        truth = traffic.start()
+        self.reset()
+        return truth
+
+    def sense_and_decide(self, truth: TrafficTruth) -> dict:
+        self._command, row = self.step(truth, self.ego)
+        return row
 
     def step(self, truth: TrafficTruth, ego: PlantState) -> tuple[ActuatorCommand, dict]:
-        """One control step in the order of Fig. 1: truth -> perception -> upper controller ->
-        safety layer (authority, AEB) -> lower controller."""
+        """Truth -> sensors and fusion -> target -> upper controller -> safety layer (authority,
+        AEB) -> lower controller; the actuator command and the trace row."""
         t_s = truth.t_s
         host = self._host_state(t_s, ego)
-        nearest = in_path_vehicle(truth, self.in_path)
+        nearest = in_path_vehicle(truth, self.in_path)  # the AEB's own, true, input
         target = self.perception.observe(truth, host)
         self.target = target
         set_speed, healthy = self.scenario.ego.set_speed_mps, self.perception.healthy(t_s)
         observation = Observation(t_s, host.v_mps, host.a_mps2, set_speed, target, healthy)
         self.upper.inject_fault("qp_failure", self.faults.active("qp_failure", t_s) is not None)
         a_demand = self.upper.step(observation)
-        a_des = self.safety.command(truth.t_s, host, a_demand, nearest)
+        a_des = self.safety.command(t_s, host, a_demand, nearest)
         command = self.lower.step(a_des, host.v_mps, host.a_mps2)
         blocks = (self.upper, self.safety, self.perception)
         row = self.recorder.record(
             truth, ego, nearest, (a_demand, a_des), command, blocks, a_meas_mps2=host.a_mps2
         )
         return command, row
+
+    def act(self, traffic: SumoTraffic) -> TrafficTruth:
+        """The plant integrates one control period; SUMO moves the traffic, the ego placed
+        where the plant says."""
+        assert self._command is not None, "act() follows sense_and_decide()"
+        self.ego = self.plant.step(self._command)
+        return traffic.step(self.ego.x_m, self.ego.v_mps)
+
+    @property
+    def x_ego_m(self) -> float:
+        return self.ego.x_m
 
     def _host_state(self, t_s: float, ego: PlantState) -> HostState:
         """What the host's own sensors read: the plant's speed (odometry) and the IMU's
@@ -230,57 +340,46 @@ class ClosedLoop:
             return HostState(x_m=ego.x_m, v_mps=math.nan, a_mps2=math.nan)
         return HostState(x_m=ego.x_m, v_mps=ego.v_mps, a_mps2=a_meas_mps2)
 
-    def run(self, traffic: SumoTraffic, progress: Callable[[float], None] | None) -> str:
-        """Step until the scenario's end, a collision or the road's end; how it ended."""
-        deadline = _Deadline(self.settings.timeout_s)
-        truth, ego = traffic.start(), self.reset()
-        n_steps = round(self.scenario.duration_s / self.timing.step_s)
-        for k in range(n_steps + 1):
-            command, row = self.step(truth, ego)
-            traffic.show_target(truth, self.target)
-            if progress is not None:
-                progress(truth.t_s)
-            ended_by = self._ended_by(row, ego, truth, last_step=k == n_steps)
-            if ended_by is not None:
-                return ended_by
-            deadline.check(truth.t_s)
-            ego = self.plant.step(command)
-            truth = traffic.step(ego.x_m, ego.v_mps)
-        return "duration"
-
-    def _ended_by(
-        self, row: dict, ego: PlantState, truth: TrafficTruth, last_step: bool
-    ) -> str | None:
-        if row["collision"]:
-            return "collision"
-        end = _end_of_way(self.scenario, ego.x_m, truth)
-        if end is not None:
-            return end
-        return "duration" if last_step else None
-
-    def metrics(self, trace: pd.DataFrame, ended_by: str, wall_time_s: float) -> dict:
-        """``metrics.json`` of the run: the trace's metrics and the blocks' own counters."""
-        scenario, settings = self.scenario, self.settings
-        context = RunContext(
-            step_s=self.timing.step_s,
-            set_speed_mps=scenario.ego.set_speed_mps,
-            vehicle=settings.vehicle,
-            mpc=settings.preset(scenario).mpc,
-        )
+    def block_metrics(self, trace: pd.DataFrame) -> dict:
+        """The sensing metrics of the trace and the blocks' own counters."""
         return {
-            **run_metrics(trace, context),
             **sensing_metrics(trace),
             **{f"dropped_{reason}": n for reason, n in self.perception.counts().items()},
             **self.upper.counts(),
             **self.safety.counts(),
             **self.faults.counts(),
-            "ended_by": ended_by,
-            "controller": settings.controller,
-            "sensors": settings.sensors,
-            "preset": scenario.preset,
-            "scenario": scenario.title,
-            "wall_time_s": wall_time_s,
         }
+
+
+class SumoPeerLoop(_RunLoop):
+    """SUMO's own car-following model drives the ego (``--controller sumo-acc`` and the other
+    peers): no plant, no sensors, no controller of ours, the same trace columns where they mean
+    the same (the ego's motion is SUMO's; ``mode`` is ``follow`` while a true in-path target is
+    within the radar's range, else ``cruise``; the command columns are NaN)."""
+
+    sensors = "sumo"
+
+    def __init__(self, scenario: Scenario, settings: SimulationSettings) -> None:
+        # SUMO drives: no preset MPC, so the default bounds measure the exceedances.
+        super().__init__(scenario, settings, MpcParams())
+        self.recorder = PeerRecorder(self.timing, self.in_path)
+        self._x_ego_m = math.nan
+
+    def start(self, traffic: SumoTraffic) -> TrafficTruth:
+        truth = traffic.start()
+        self.recorder.reset(truth.a_ego_mps2)
+        return truth
+
+    def sense_and_decide(self, truth: TrafficTruth) -> dict:
+        self._x_ego_m = truth.x_ego_m
+        return self.recorder.record(truth)
+
+    def act(self, traffic: SumoTraffic) -> TrafficTruth:
+        return traffic.step()
+
+    @property
+    def x_ego_m(self) -> float:
+        return self._x_ego_m
 
 
 def run_scenario(
@@ -302,54 +401,6 @@ def run_scenario(
     metrics = loop.metrics(trace, ended_by, time.perf_counter() - wall_start)
     metrics["sumo_warnings"] = len(traffic.warnings)
     return RunResult(trace=trace, metrics=metrics, sumo_log=traffic.warnings)
-
-
-class SumoPeerLoop:
-    """SUMO's own car-following model drives the ego (``--controller sumo-acc`` and the other
-    peers): no plant, no sensors, no controller of ours, the same trace columns where they mean
-    the same (the ego's motion is SUMO's; ``mode`` is ``follow`` while a true in-path target is
-    within the radar's range, else ``cruise``; the command columns are NaN)."""
-
-    def __init__(self, scenario: Scenario, settings: SimulationSettings) -> None:
-        self.scenario, self.settings = scenario, settings
-        self.timing = settings.timing(scenario)
-        self.in_path = InPathParams(ego_width_m=scenario.ego.width_m)
-        self.recorder = PeerRecorder(self.timing, self.in_path)
-
-    def run(self, traffic: SumoTraffic, progress: Callable[[float], None] | None) -> str:
-        """Step SUMO until the scenario's end, a collision or the road's end."""
-        deadline = _Deadline(self.settings.timeout_s)
-        truth = traffic.start()
-        self.recorder.reset(truth.a_ego_mps2)
-        n_steps = round(self.scenario.duration_s / self.timing.step_s)
-        for k in range(n_steps + 1):
-            row = self.recorder.record(truth)
-            if progress is not None:
-                progress(truth.t_s)
-            if row["collision"]:
-                return "collision"
-            end = _end_of_way(self.scenario, truth.x_ego_m, truth)
-            if end is not None:
-                return end
-            if k == n_steps:
-                return "duration"
-            deadline.check(truth.t_s)
-            truth = traffic.step()
-        return "duration"
-
-    def metrics(self, trace: pd.DataFrame, ended_by: str, wall_time_s: float) -> dict:
-        """The trace's metrics and what ran (no block counters: SUMO drove)."""
-        scenario, settings = self.scenario, self.settings
-        context = RunContext(self.timing.step_s, scenario.ego.set_speed_mps, settings.vehicle)
-        return {
-            **run_metrics(trace, context),
-            "ended_by": ended_by,
-            "controller": settings.controller,
-            "sensors": "sumo",
-            "preset": scenario.preset,
-            "scenario": scenario.title,
-            "wall_time_s": wall_time_s,
-        }
 
 
 def _end_of_way(scenario: Scenario, x_ego_m: float, truth: TrafficTruth) -> str | None:
@@ -483,7 +534,7 @@ class TraceRecorder(_Rows):
             **safety.log(),
             "torque_nm": command.torque_nm,
             "torque_actual_nm": ego.torque_nm,
-            "brake_pressure": command.brake_pressure_kpa,
+            "brake_pressure_kpa": command.brake_pressure_kpa,
             "actuator": command.actuator,
             **_event_columns(truth, target),
             **_sensing_columns(truth, target.id if target is not None else "", perception),

@@ -1,18 +1,34 @@
-"""The package layout follows Fig. 1: imports run along the signal flow, only ``traffic/`` talks
-to SUMO, and no function grows past about 60 lines (issue 9).
+"""The package layout follows the paper's Fig. 1: imports run along the signal flow, only
+``traffic/`` talks to SUMO, no module imports itself back through others, and modules and
+functions stay small (README, *Architecture*).
 
 Units are the top-level modules and packages of ``acc_sumo``. The leaves (``signals``,
-``checks``, ``kinematics``) import nothing of ours; the blocks (``sensors``, ``controller``,
-``vehicle``, ``safety``) import only the leaves and themselves; ``scenario`` is the
+``checks``, ``kinematics``) import nothing of ours but ``checks``; the blocks (``sensors``,
+``controller``, ``vehicle``, ``safety``) import only the leaves and themselves; ``scenario`` is the
 configuration of the blocks (it may import their parameter types); ``traffic`` reads the
 scenario; ``metrics`` and ``figures`` read the blocks' parameter types; ``faults`` wraps a
 perception (so it may import ``sensors``); ``simulation`` assembles the loop; ``studies`` are
 its clients; ``cli`` may import anything. Every import counts, also those inside functions.
+
+Below the units, every module (each ``acc_sumo/**/*.py``, a package being its ``__init__``) is
+a node of one import graph, which must have no cycle. An edge is what an import statement that
+can run loads by name, resolved as Python resolves it:
+
+- ``import a.b.c`` and ``from a.b.c import name`` are an edge to module ``a.b.c``; relative
+  imports are resolved against the importing module's package first;
+- ``from package import name`` is an edge to the submodule ``package.name`` when there is one,
+  else to ``package/__init__`` (``name`` is then something the package defines or re-exports);
+- importing ``a.b.c`` also runs ``a`` and ``a.b`` first, but that is not an edge: a package's
+  ``__init__`` that re-exports its submodules, and a submodule that imports a sibling by its
+  full name, form no cycle. A submodule that takes a re-exported name from its own package
+  (``from package import name``) does: that is a cycle through ``__init__``;
+- imports under ``if TYPE_CHECKING:`` name types for annotations and never run: not edges.
 """
 
 from __future__ import annotations
 
 import ast
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -23,7 +39,7 @@ BLOCKS = {"sensors", "controller", "vehicle", "safety"}
 LOOP = LEAVES | BLOCKS | {"faults", "scenario", "traffic", "metrics"}
 """What the loop assembles."""
 ALLOWED: dict[str, set[str]] = {
-    **{leaf: set() for leaf in LEAVES},
+    **{leaf: {"checks"} - {leaf} for leaf in LEAVES},  # the one parameter check, everywhere
     **{block: LEAVES for block in BLOCKS},
     "faults": LEAVES | {"sensors"},
     "scenario": LEAVES | BLOCKS | {"faults"},
@@ -37,10 +53,11 @@ ALLOWED: dict[str, set[str]] = {
 }
 SUMO_MODULES = {"libsumo", "traci", "sumolib"}
 MAX_FUNCTION_LINES = 60
+MAX_MODULE_LINES = 600
 
 
-def _modules() -> list[Path]:
-    return sorted(PACKAGE.rglob("*.py"))
+def _modules(root: Path = PACKAGE) -> list[Path]:
+    return sorted(root.rglob("*.py"))
 
 
 def _unit(path: Path) -> str:
@@ -48,22 +65,67 @@ def _unit(path: Path) -> str:
     return relative.parts[0].removesuffix(".py")
 
 
+def _module_name(path: Path, root: Path = PACKAGE) -> str:
+    """``acc_sumo.studies.paper`` for ``studies/paper/__init__.py``, ``acc_sumo.signals`` for
+    ``signals.py``."""
+    parts = path.relative_to(root.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _package_of(path: Path, root: Path = PACKAGE) -> str:
+    """The package a relative import in ``path`` starts from."""
+    name = _module_name(path, root)
+    return name if path.name == "__init__.py" else name.rpartition(".")[0]
+
+
+def _is_type_checking(node: ast.AST) -> bool:
+    """``if TYPE_CHECKING:`` or ``if typing.TYPE_CHECKING:``."""
+    if not isinstance(node, ast.If):
+        return False
+    test = node.test
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
+    )
+
+
+def _import_nodes(node: ast.AST, type_checking: bool = True) -> Iterator[ast.AST]:
+    """Every import statement under ``node`` (also inside functions); without
+    ``type_checking``, not those under ``if TYPE_CHECKING:``."""
+    for child in ast.iter_child_nodes(node):
+        if isinstance(child, ast.Import | ast.ImportFrom):
+            yield child
+        elif _is_type_checking(child) and not type_checking:
+            for other in child.orelse:
+                yield from _import_nodes(ast.Module(body=[other], type_ignores=[]), False)
+        else:
+            yield from _import_nodes(child, type_checking)
+
+
+def _imported(
+    path: Path, root: Path = PACKAGE, type_checking: bool = True
+) -> Iterator[tuple[str, str | None]]:
+    """``(module, name)`` per imported item of ``path``, relative imports resolved: ``name`` is
+    ``None`` for ``import module``, else what ``from module import name`` takes."""
+    for node in _import_nodes(ast.parse(path.read_text()), type_checking):
+        if isinstance(node, ast.Import):
+            yield from ((alias.name, None) for alias in node.names)
+            continue
+        module = node.module or ""
+        if node.level:
+            base = _package_of(path, root)
+            for _ in range(node.level - 1):
+                base = base.rpartition(".")[0]
+            module = f"{base}.{module}" if module else base
+        yield from ((module, alias.name) for alias in node.names)
+
+
 def _imports(path: Path) -> set[str]:
     """Fully qualified names of every module ``path`` imports (relative imports resolved)."""
-    tree = ast.parse(path.read_text())
-    package = ".".join(("acc_sumo", *path.relative_to(PACKAGE).parent.parts))
     names: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            names.update(alias.name for alias in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
-                module = f"{base}.{node.module}" if node.module else base
-            else:
-                module = node.module or ""
-            names.add(module)
-            names.update(f"{module}.{alias.name}" for alias in node.names)
+    for module, name in _imported(path):
+        names.add(module)
+        if name is not None:
+            names.add(f"{module}.{name}")
     return names
 
 
@@ -78,6 +140,44 @@ def _edges() -> dict[str, set[str]]:
     return edges
 
 
+def module_graph(root: Path = PACKAGE) -> dict[str, set[str]]:
+    """Module -> the modules of ``root`` it imports, resolved as the module docstring says."""
+    paths = {_module_name(path, root): path for path in _modules(root)}
+    graph: dict[str, set[str]] = {}
+    for name, path in paths.items():
+        targets = set()
+        for module, imported in _imported(path, root, type_checking=False):
+            if imported is not None and f"{module}.{imported}" in paths:
+                targets.add(f"{module}.{imported}")  # from package import submodule
+            elif module in paths:
+                targets.add(module)
+        graph[name] = targets - {name}
+    return graph
+
+
+def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """One cycle ``[a, b, ..., a]`` per strongly connected group of modules, each found by a
+    depth-first walk from the group's first module in name order."""
+    cycles: list[list[str]] = []
+    done: set[str] = set()
+
+    def walk(module: str, path: list[str]) -> None:
+        if module in path:
+            cycle = [*path[path.index(module) :], module]
+            if not any(set(cycle) <= set(found) for found in cycles):
+                cycles.append(cycle)
+            return
+        if module in done:
+            return
+        for target in sorted(graph.get(module, ())):
+            walk(target, [*path, module])
+        done.add(module)
+
+    for module in sorted(graph):
+        walk(module, [])
+    return cycles
+
+
 def test_every_unit_has_a_rule():
     assert set(_edges()) - {"__init__"} <= set(ALLOWED), "add the new unit to ALLOWED"
 
@@ -89,21 +189,13 @@ def test_imports_run_along_the_signal_flow(unit):
 
 
 def test_no_import_cycle_between_units():
-    edges = _edges()
-    visiting, done = set(), set()
+    cycles = import_cycles(_edges())
+    assert not cycles, "\n".join("import cycle: " + " -> ".join(c) for c in cycles)
 
-    def visit(unit: str, path: list[str]) -> None:
-        assert unit not in visiting, f"import cycle: {' -> '.join([*path, unit])}"
-        if unit in done:
-            return
-        visiting.add(unit)
-        for target in edges.get(unit, ()):
-            visit(target, [*path, unit])
-        visiting.discard(unit)
-        done.add(unit)
 
-    for unit in edges:
-        visit(unit, [])
+def test_no_import_cycle_between_modules():
+    cycles = import_cycles(module_graph())
+    assert not cycles, "\n".join("import cycle: " + " -> ".join(c) for c in cycles)
 
 
 def test_only_traffic_imports_sumo():
@@ -126,6 +218,51 @@ def test_the_rule_catches_a_forbidden_edge(tmp_path):
         probe.unlink()
 
 
+def _probe_package(tmp_path: Path, files: dict[str, str]) -> Path:
+    """A throw-away ``acc_sumo`` under ``tmp_path`` made of ``files`` (path -> source)."""
+    root = tmp_path / "acc_sumo"
+    for relative, source in {"__init__.py": "", **files}.items():
+        (root / relative).parent.mkdir(parents=True, exist_ok=True)
+        (root / relative).write_text(source)
+    return root
+
+
+def test_the_walker_reports_two_modules_importing_each_other(tmp_path):
+    """A function-level relative import one way, ``from package import submodule`` back."""
+    root = _probe_package(
+        tmp_path,
+        {
+            "pkg/__init__.py": "",
+            "pkg/one.py": "def f():\n    from . import two\n    return two\n",
+            "pkg/two.py": "from acc_sumo.pkg import one\n",
+        },
+    )
+    graph = module_graph(root)
+    assert graph["acc_sumo.pkg.one"] == {"acc_sumo.pkg.two"}
+    assert graph["acc_sumo.pkg.two"] == {"acc_sumo.pkg.one"}
+    assert import_cycles(graph) == [["acc_sumo.pkg.one", "acc_sumo.pkg.two", "acc_sumo.pkg.one"]]
+
+
+def test_a_re_exporting_init_is_a_cycle_only_when_its_names_are_taken_back(tmp_path):
+    init = "from acc_sumo.pkg.one import ONE\nfrom acc_sumo.pkg.two import TWO\n"
+    by_full_name = {
+        "pkg/__init__.py": init,
+        "pkg/one.py": "ONE = 1\n",
+        "pkg/two.py": "from acc_sumo.pkg.one import ONE\nTWO = ONE + 1\n",
+    }
+    assert import_cycles(module_graph(_probe_package(tmp_path / "a", by_full_name))) == []
+    through_init = {**by_full_name, "pkg/two.py": "from acc_sumo.pkg import ONE\nTWO = ONE + 1\n"}
+    assert import_cycles(module_graph(_probe_package(tmp_path / "b", through_init))) == [
+        ["acc_sumo.pkg", "acc_sumo.pkg.two", "acc_sumo.pkg"]
+    ]
+
+
+def test_type_checking_imports_are_not_edges(tmp_path):
+    source = "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from acc_sumo import two\n"
+    root = _probe_package(tmp_path, {"one.py": source, "two.py": "from acc_sumo import one\n"})
+    assert module_graph(root)["acc_sumo.one"] == set()
+
+
 def _long_functions() -> list[str]:
     found = []
     for path in _modules():
@@ -140,3 +277,12 @@ def _long_functions() -> list[str]:
 
 def test_no_function_is_longer_than_about_sixty_lines():
     assert not _long_functions(), "\n".join(_long_functions())
+
+
+def test_no_module_is_longer_than_six_hundred_lines():
+    long = {
+        str(path.relative_to(PACKAGE)): lines
+        for path in _modules()
+        if (lines := len(path.read_text().splitlines())) > MAX_MODULE_LINES
+    }
+    assert not long, "\n".join(f"{where}: {lines} lines" for where, lines in long.items())

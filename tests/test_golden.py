@@ -26,7 +26,6 @@ CASES = [
     for path in SHIPPED
     for controller in CONTROLLERS
 ]
-_fresh: dict[str, dict[str, dict]] = {}
 
 
 def _key_metrics(relative: str, controller: str) -> dict:
@@ -47,7 +46,6 @@ def within_band(golden, fresh, band: dict) -> bool:
 def test_metrics_match_golden(relative, controller, update_golden):
     fresh = _key_metrics(relative, controller)
     if update_golden:
-        _fresh.setdefault(relative, {})[controller] = fresh
         stored = json.loads(METRICS_FILE.read_text()) if METRICS_FILE.exists() else {}
         stored.setdefault(relative, {})[controller] = fresh
         METRICS_FILE.write_text(json.dumps(stored, indent=2, sort_keys=True) + "\n")

@@ -10,11 +10,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from acc_sumo.controller.soft_constraints import family_names
 from acc_sumo.metrics import (
     METRIC_INFO,
     PAPER_TABLE3_KEYS,
     SENSING_SOURCES,
-    SOFT_LIMIT_FAMILIES,
     MetricInfo,
     RunContext,
     comfort_metrics,
@@ -82,7 +82,7 @@ def make_trace(v, a=None, step_s=1.0, **columns) -> pd.DataFrame:
         "dd_m": np.full(n, np.nan),
         "dv_mps": np.full(n, np.nan),
         "torque_nm": np.zeros(n),
-        "brake_pressure": np.zeros(n),
+        "brake_pressure_kpa": np.zeros(n),
         "torque_actual_nm": np.zeros(n),
         "actuator": ["drive"] * n,
         "collision": np.zeros(n, dtype=bool),
@@ -103,7 +103,7 @@ def add_mpc_and_fusion(trace: pd.DataFrame) -> pd.DataFrame:
         "solve_time_us": rng.uniform(20.0, 60.0, n),
         "solver_status": ["solved"] * n,
         "solver_fallback": np.zeros(n),
-        **{f"slack_{family}": rng.uniform(0.0, 0.1, n) for family in SOFT_LIMIT_FAMILIES},
+        **{f"slack_{family}": rng.uniform(0.0, 0.1, n) for family in family_names()},
         "ref_id": ["lead"] * n,
         "ref_x_m": trace["gap_m"].to_numpy() + 2.0,
         "ref_y_m": np.zeros(n),
@@ -272,7 +272,7 @@ def test_run_metrics_keeps_its_keys_and_adds_the_new_ones():
     assert {"collision", "min_gap_m", "min_ttc_s", "max_decel_mps2", "mode_switches"} <= set(
         old_style
     )
-    assert {f"exceed_{family}_fraction" for family in SOFT_LIMIT_FAMILIES} <= set(old_style)
+    assert {f"exceed_{family}_fraction" for family in family_names()} <= set(old_style)
     assert set(PAPER_TABLE3_KEYS) <= set(old_style)
     assert old_style["cruise_speed_error_rms_mps"] is None  # no set speed in the context
     assert old_style["max_abs_jerk_mps3"] == 1.0
@@ -329,7 +329,7 @@ def test_metric_info_is_frozen_and_checked():
         MetricInfo("x", "m", "smaller")  # type: ignore[arg-type]
 
 
-# --- phantom braking, false and missed targets (issue 10) -----------------------------------
+# --- phantom braking, false and missed targets -----------------------------------------------
 
 
 def following(n: int = 200, step_s: float = 0.05, **columns) -> pd.DataFrame:
@@ -407,7 +407,7 @@ def test_soft_limit_relaxation_is_reported_in_the_constraints_unit():
     pairs = ((-1.0, 1.0), (-2.0, 2.0), (-0.25, 0.25), (-0.5, 0.1), (0.0, 3.0))
     metrics = mpc_metrics(trace, MpcParams(family_relaxation=pairs))
     assert metrics["soft_du_max_relaxation"] == pytest.approx(0.25 * 2.0)
-    for family, (r_min, r_max) in zip(SOFT_LIMIT_FAMILIES, pairs, strict=True):
+    for family, (r_min, r_max) in zip(family_names(), pairs, strict=True):
         slack = trace[f"slack_{family}"].max()
         scale = max(abs(r_min), abs(r_max))
         assert metrics[f"soft_{family}_max_relaxation"] == pytest.approx(scale * slack)

@@ -7,7 +7,7 @@ import pytest
 from shipped_runs import SCENARIOS, shipped_run
 
 from acc_sumo.cli import main
-from acc_sumo.metrics import SOFT_LIMIT_FAMILIES
+from acc_sumo.controller.soft_constraints import family_names
 from acc_sumo.scenario import load_scenario
 from acc_sumo.simulation import SimulationSettings, run_scenario
 
@@ -18,7 +18,7 @@ MPC_COLUMNS = [
     "solve_time_us",
     "solver_status",
     "solver_fallback",
-    *(f"slack_{family}" for family in SOFT_LIMIT_FAMILIES),
+    *(f"slack_{family}" for family in family_names()),
 ]
 
 
@@ -34,7 +34,7 @@ def test_cut_in_without_collision(controller):
     assert np.isfinite(moves).all()
     assert metrics["solver_failures"] == 0
     assert metrics["solve_time_median_us"] > 0
-    for family in SOFT_LIMIT_FAMILIES:
+    for family in family_names():
         assert 0.0 <= metrics[f"soft_{family}_active_fraction"] <= 1.0
 
 

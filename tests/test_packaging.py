@@ -1,5 +1,5 @@
-"""Everything the package imports at run time is installed by its own dependencies (issue 11:
-``acc-sumo bench`` needed a test-only package)."""
+"""Everything the package imports at run time is installed by its own dependencies, so that a
+plain ``pip install .`` runs every command (``acc-sumo bench`` included)."""
 
 from __future__ import annotations
 

@@ -32,7 +32,7 @@ REQUIRED_COLUMNS = [
     "dd_m",
     "dv_mps",
     "torque_nm",
-    "brake_pressure",
+    "brake_pressure_kpa",
     "actuator",
 ]
 
@@ -89,7 +89,7 @@ def test_shipped_scenarios_run_with_lqr_and_look_plausible(path):
     assert trace["a_ego_mps2"].between(-10.0, 8.0).all()
     assert set(trace["actuator"]) <= {"drive", "brake"}
     driving = trace["actuator"] == "drive"
-    assert (trace.loc[driving, "brake_pressure"] == 0).all()
+    assert (trace.loc[driving, "brake_pressure_kpa"] == 0).all()
     assert (trace.loc[~driving, "torque_nm"] == 0).all()
     assert np.allclose(np.diff(trace["t_s"]), 0.05)
 
@@ -188,7 +188,7 @@ DOCUMENTED_TRANSFER_JERK_MPS3 = 25.0
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_mode_switches_are_bumpless(path, controller, sensors):
     """At every CC/FC switch, and while the transfer lasts, the command moves by at most the
-    documented transfer jerk times the step (issue 12)."""
+    documented transfer jerk (``AccParams.transfer_jerk_mps3``) times the step."""
     trace = shipped_run(f"{path.parent.name}/{path.name}", controller, sensors).trace
     assert AccParams().transfer_jerk_mps3 == DOCUMENTED_TRANSFER_JERK_MPS3
     limit = DOCUMENTED_TRANSFER_JERK_MPS3 * 0.05 + 1e-9

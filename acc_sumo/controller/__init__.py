@@ -1,10 +1,11 @@
-"""Upper-level controllers (SPEC sections 2-6): spacing, modes, cruise law, LQR, MPC."""
+"""Upper-level controllers (paper Sec. 2 and 4, Fig. 1): spacing, modes, cruise law, LQR, MPC."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from acc_sumo.checks import require_one_of
 from acc_sumo.controller.acc import AccController, AccParams
 from acc_sumo.controller.base import FollowLaw, FollowState, UpperController
 from acc_sumo.controller.fuzzy import FuzzyWeightScheduler
@@ -34,11 +35,7 @@ class FollowLawOptions:
     ``exact`` (the Mamdani inference of :mod:`.fuzzy` at every step)."""
 
     def __post_init__(self) -> None:
-        if self.fuzzy_evaluation not in FUZZY_EVALUATIONS:
-            raise ValueError(
-                f"unknown fuzzy evaluation {self.fuzzy_evaluation!r}; "
-                f"choose one of {FUZZY_EVALUATIONS}"
-            )
+        require_one_of(self, "fuzzy_evaluation", FUZZY_EVALUATIONS)
 
 
 def _lqr(preset: ControllerPreset, options: FollowLawOptions) -> FollowLaw:

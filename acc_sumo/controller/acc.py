@@ -24,27 +24,26 @@ class AccParams:
     """CC/FC switch timing."""
     standstill_hold: bool = True
     """Once the host has come to a stop behind a standing target, hold (``a_des <= 0``) until
-    the target pulls away (``v_lead > standstill_release_mps``). Not in the paper; every
-    stop-and-go ACC has it (ISO 22179), and without it measurement noise of a few centimetres
-    on the gap makes the stopped host creep forward again."""
+    the target pulls away (``v_lead > standstill_release_mps``). Not in the paper; stop-and-go
+    ACCs have it (ISO 22179), so that noise on the gap does not make the host creep forward
+    (docs/decisions.md, "Standstill hold")."""
     standstill_speed_mps: float = 0.05
     """The host counts as standing below this speed."""
     standstill_release_mps: float = 0.5
     """The target counts as pulling away above this speed."""
     transfer_jerk_mps3: float = 25.0
-    """Bumpless transfer (not in the paper): across a CC/FC mode switch ``a_des`` moves from
-    the last command toward the new mode's law by at most this rate, until the two meet; then
-    the law acts unchanged. 25 m/s^3 (1.25 m/s^2 per 50 ms step) is about the fastest a
-    hydraulic brake builds up to 1 g (~0.4 s): the command stays continuous and within what
-    the actuators can follow, while a cut-in still gets its braking within a few steps (at
-    10 m/s^3 the paper's Fig. 7 minimum gaps fell by 2.7-3.9 m, at 25 m/s^3 by 1.0-1.4 m).
-    Inside follow mode the paper's laws act unchanged; the MPCs see the applied command as
-    ``u(k-1)``."""
+    """Bumpless transfer (not in the paper, m/s^3): across a CC/FC mode switch ``a_des`` moves
+    from the last command toward the new mode's law by at most this rate, until the two meet;
+    then the law acts unchanged. About the fastest a hydraulic brake builds up to 1 g: the
+    command stays continuous, yet a cut-in gets its braking within a few steps
+    (docs/decisions.md, "Bumpless transfer at 25 m/s^3")."""
     failsafe: FailSafeParams = field(default_factory=FailSafeParams)
     """Responses to invalid, stale and lost inputs (:mod:`acc_sumo.controller.failsafe`)."""
     limit_to_set_speed: bool = False
     """``False`` reproduces the paper (FC may exceed the set speed, Fig. 8 reaches 35-38 m/s);
-    ``True`` is production behaviour: in FC ``a_des = min(a_follow, a_cruise)``."""
+    ``True`` is production behaviour: in FC ``a_des = min(a_follow, a_cruise)``, ``a_cruise``
+    the speed law's demand now (docs/decisions.md, "Set-speed cap from the speed law's
+    demand")."""
 
 
 class AccController:
@@ -163,8 +162,7 @@ class AccController:
 
     def _speed_law_mps2(self, observation: Observation) -> float:
         """The set-speed cap of ``limit_to_set_speed``: the speed law's demand now, not the CC
-        output rate-limited from a_des (ramped from the last braking demand, it held the ego
-        braking to a stop after a hard cut-in brake)."""
+        output rate-limited from a_des, which would remember the braking it caps."""
         cruise = self.params.cruise
         return cruise_target_mps2(cruise, observation.v_ego_mps, observation.set_speed_mps)
 

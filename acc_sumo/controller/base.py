@@ -1,8 +1,9 @@
-"""The one controller contract every upper-level controller honours (STYLE point 3).
+"""The one controller contract every upper-level controller honours.
 
-An upper controller turns what the host knows at one control step (an :class:`Observation`)
-into a desired acceleration ``a_des`` (SPEC section 1). LQR, constant-weight MPC and the fuzzy
-"dynamic" MPC all fit it, and so does the complete ACC (mode switch + cruise law + follow law).
+An upper controller (Fig. 1) turns what the host knows at one control step (an
+:class:`Observation`) into a desired acceleration ``a_des``. LQR, constant-weight MPC and the
+fuzzy "dynamic" MPC all fit it, and so does the complete ACC (mode switch + cruise law + follow
+law).
 """
 
 from __future__ import annotations

@@ -1,16 +1,16 @@
-"""Cruise control (CC mode) law. The paper does not give one (SPEC sections 1 and 11).
+"""Cruise control (CC mode) law. The paper does not give one (Sec. 2 only names the CC mode).
 
-Chosen: a proportional speed controller with an acceleration cap and a jerk limit,
-``a_des = clip(k (v_set - v_h), a_min, a_max)`` then rate-limited. With ``a_max = 1.5 m/s^2`` it
-reproduces Fig. 7(a): the host climbs from 15 m/s toward 25 m/s at a near-constant acceleration
-until about 7 s. ``k = 0.5 1/s`` gives a speed loop damping ratio of about 1 over the lower level
-``K_L / (T_L s + 1)`` (``zeta = 1 / (2 sqrt(k T_L)) = 0.97``), so the set speed is met without
-overshoot. One law for every scenario.
+A proportional speed controller with an acceleration cap and a jerk limit,
+``a_des = clip(k (v_set - v_h), a_min, a_max)`` then rate-limited, one law for every scenario:
+the cap matches Fig. 7(a)'s climb, the gain meets the set speed without overshoot
+(docs/decisions.md, "Cruise-control law").
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from acc_sumo.checks import require_positive
 
 
 @dataclass(frozen=True)
@@ -27,9 +27,8 @@ class CruiseParams:
     """Rate limit on ``a_des`` in CC mode (ISO 15622 comfort jerk)."""
 
     def __post_init__(self) -> None:
-        values = (self.speed_gain_per_s, self.accel_max_mps2, self.decel_max_mps2)
-        if min(values) <= 0 or self.jerk_max_mps3 <= 0:
-            raise ValueError(f"cruise parameters must be positive: {self}")
+        names = ("speed_gain_per_s", "accel_max_mps2", "decel_max_mps2", "jerk_max_mps3")
+        require_positive(self, *names)
 
 
 def cruise_target_mps2(params: CruiseParams, v_ego_mps: float, set_speed_mps: float) -> float:

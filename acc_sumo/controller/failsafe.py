@@ -27,7 +27,7 @@ from acc_sumo.signals import Observation, Target
 
 @dataclass(frozen=True)
 class FailSafeParams:
-    """Thresholds of the fail-safe responses."""
+    """Thresholds of the fail-safe responses (docs/decisions.md, "Fail-safe thresholds")."""
 
     stale_after_s: float = 0.3
     """A target unchanged to the bit this long is stale (s): 4.5 camera and 6 radar periods."""

@@ -1,4 +1,4 @@
-"""Fuzzy weight scheduler, Eq. (25)-(26) and Table 1 (SPEC section 6).
+"""Fuzzy weight scheduler, Eq. (25)-(26) and Table 1.
 
 Two inputs, the distance error ``dd = d - d_safe`` and the relative speed ``dv = v_f - v_h``,
 are mapped to three weight factors ``(w_d, w_v, w_a)``; the dynamic MPC uses
@@ -20,8 +20,8 @@ crossing 0.5 halfway between the universe end and the adjacent triangle's peak, 
 (-15, 0, 15 m and -10, 0, 10 m/s) and the SN/SP crossovers at -/+3/4 of it (-/+22.5 m,
 -/+15 m/s); for the outputs S and M peak at 1/3 and 2/3 of the range and T/L cross 0.5 at 1/6
 and 5/6 of it. With these shapes ``ZO/ZO`` gives ``(w_d, w_v, w_a) = (0.5, 2/3, 2/3)``, i.e.
-``Q = (2.5, 3.3, 3.3)`` with ``theta = 5``, the values the reference study in SPEC section 12
-reports before a cut-in.
+``Q = (2.5, 3.3, 3.3)`` with ``theta = 5`` in steady following (see docs/decisions.md,
+"Evenly spread membership shapes").
 """
 
 from __future__ import annotations
@@ -31,6 +31,8 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+
+from acc_sumo.checks import require
 
 INPUT_SETS: tuple[str, ...] = ("SN", "MN", "ZO", "MP", "SP")
 """Linguistic values of ``dd`` and ``dv`` (Eq. 26): significantly/modestly negative, zero,
@@ -132,7 +134,7 @@ def rule_table() -> dict[tuple[str, str], tuple[str, str, str]]:
 
 @dataclass(frozen=True)
 class FuzzyParams:
-    """Universes, discretisation and membership shapes of the scheduler (SPEC 6, open shapes)."""
+    """Universes, discretisation and membership shapes of the scheduler (shapes open, Fig. 3)."""
 
     dd_range_m: tuple[float, float] = (-30.0, 30.0)
     """Universe of the distance error ``dd`` (paper Sec. 4.2: [-30, 30] m); inputs saturate."""
@@ -165,18 +167,15 @@ class FuzzyParams:
     def __post_init__(self) -> None:
         for name in ("dd_range_m", "dv_range_mps", "w_d_range", "w_v_range", "w_a_range"):
             lo, hi = getattr(self, name)
-            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-                raise ValueError(f"{name} must be a finite (low, high) with low < high: {(lo, hi)}")
-        if self.output_points < 11:
-            raise ValueError(f"output_points must be >= 11: {self.output_points}")
+            ok = math.isfinite(lo) and math.isfinite(hi) and lo < hi
+            require(ok, self, name, "a finite (low, high) pair with low < high")
+        require(self.output_points >= 11, self, "output_points", ">= 11")
         for name in ("sigmoid_crossover", "output_sigmoid_crossover"):
             value = getattr(self, name)
-            if value is not None and not 0.0 < value < 1.0:
-                raise ValueError(f"{name} must be in (0, 1): {value}")
+            require(value is None or 0.0 < value < 1.0, self, name, "in (0, 1)")
         for name in ("sigmoid_edge_membership", "output_sigmoid_edge_membership"):
             value = getattr(self, name)
-            if value is not None and not 0.5 < value < 1.0:
-                raise ValueError(f"{name} must be in (0.5, 1): {value}")
+            require(value is None or 0.5 < value < 1.0, self, name, "in (0.5, 1)")
 
     def sigmoid_shape(self, variable: Variable) -> tuple[float, float]:
         """``(crossover, edge membership)`` of ``variable``'s outer sigmoid sets."""
@@ -248,7 +247,7 @@ def membership(
 
 
 class FuzzyWeightScheduler:
-    """Mamdani scheduler ``(dd, dv) -> (w_d, w_v, w_a)`` of Table 1 (SPEC 6).
+    """Mamdani scheduler ``(dd, dv) -> (w_d, w_v, w_a)`` of Table 1.
 
     Everything that does not depend on the inputs is precomputed: the output-set curves on the
     discretised universes, the centroid weights and, per output and output set, a mask of the
@@ -371,7 +370,7 @@ def fit_output_shapes(
     parameters, so of the shapes that meet it the fit takes the one nearest the even spread.
     The inputs' shapes stay evenly spread (no printed value depends on them alone).
 
-    Provenance of :data:`FITTED_OUTPUT_SHAPE` (issue 14): this function with its defaults. The
+    Provenance of :data:`FITTED_OUTPUT_SHAPE`: this function with its defaults. The
     evenly spread shapes give ``Q_d`` 0.94-0.99 at the Fig. 8 samples (printed: 0.22).
     """
     from scipy.optimize import least_squares

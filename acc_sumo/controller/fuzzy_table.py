@@ -1,4 +1,4 @@
-"""The fuzzy weight surfaces tabulated on a fine grid and interpolated (issue 15).
+"""The fuzzy weight surfaces tabulated on a fine grid and interpolated.
 
 The Mamdani evaluation of :class:`~acc_sumo.controller.fuzzy.FuzzyWeightScheduler` costs about
 20 microseconds per call (memberships, 25 rules, aggregation and centroid on 201 samples of each

@@ -1,4 +1,4 @@
-"""LQR baseline, Eq. (11)-(12) (SPEC section 4).
+"""LQR baseline, Eq. (11)-(12).
 
 The gain is computed from the continuous algebraic Riccati equation for the prediction model of
 Eq. (9)-(10); the paper prints ``K = [-0.1826, -0.4586, 0.3816]`` and the test checks we agree.

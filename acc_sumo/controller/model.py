@@ -1,4 +1,4 @@
-"""The upper controller's prediction model, Eq. (9)-(10) (SPEC section 3)."""
+"""The upper controller's prediction model, Eq. (9)-(10)."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from acc_sumo.checks import require_positive
 from acc_sumo.controller.spacing import SpacingParams
 
 
@@ -26,8 +27,7 @@ class FollowingModelParams:
     ``G_a``; ``l`` is the ACC's ``d_safe`` floor."""
 
     def __post_init__(self) -> None:
-        if self.lower_gain <= 0 or self.lower_time_constant_s <= 0:
-            raise ValueError(f"K_L and T_L must be positive: {self}")
+        require_positive(self, "lower_gain", "lower_time_constant_s")  # K_L, T_L
 
 
 def continuous_model(p: FollowingModelParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

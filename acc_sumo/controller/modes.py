@@ -1,9 +1,11 @@
-"""Cruise / follow mode switch with hysteresis (SPEC section 1; hysteresis is open)."""
+"""Cruise / follow mode switch of Fig. 1, with a hysteresis the paper leaves open."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Literal
+
+from acc_sumo.checks import require_non_negative
 
 Mode = Literal["cruise", "follow"]
 
@@ -12,17 +14,17 @@ Mode = Literal["cruise", "follow"]
 class ModeSwitchParams:
     """Timing of the CC/FC switch.
 
-    Chosen: enter follow at the first step a target is reported (the paper switches at the
-    cut-in instant, Fig. 7), leave it only after the path has been free for ``release_s``, so
-    a lost radar frame or a brief ID change does not drop the target.
+    Enter follow at the first step a target is reported (the paper switches at the cut-in
+    instant, Fig. 7), leave it only after the path has been free for ``release_s``, so a lost
+    radar frame or a brief ID change does not drop the target (docs/decisions.md, "Mode switch:
+    follow at once, cruise after 1 s without a target").
     """
 
     release_s: float = 1.0
     """Time without a target before returning to cruise control."""
 
     def __post_init__(self) -> None:
-        if self.release_s < 0:
-            raise ValueError(f"release_s must be >= 0, got {self.release_s}")
+        require_non_negative(self, "release_s")
 
 
 class ModeSwitch:

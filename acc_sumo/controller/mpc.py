@@ -1,36 +1,18 @@
-"""Model predictive following law, Eq. (13)-(24) (SPEC section 5).
+"""Model predictive following law, Eq. (13)-(24).
 
-The prediction model of Eq. (10) is discretised by forward Euler, put in increment form (15) and
-condensed over the horizon (16). The cost (17) weights the predicted states with
-``Q = diag(Q_d, Q_v, Q_a, Q_a)`` and the moves with ``R_jerk``; the constraints (18)-(21) are
-softened family by family (22)-(23), one slack per family; the QP (24) has the decision
+The prediction model of Eq. (10) is discretised by forward Euler (14), put in increment form (15)
+and condensed over the horizon (16). The cost (17) weights the predicted states with
+``Q = diag(Q_d, Q_v, Q_a, Q_a)`` and the moves with ``R_jerk``; the bounds (18)-(21) are softened
+family by family (22)-(23), one slack per family of
+:data:`~acc_sumo.controller.soft_constraints.SOFT_CONSTRAINTS`; the QP (24) has the decision
 ``x = [dU (N_c); eps (5)]``.
 
-Slack cost: Eq. (23) writes the slack term as ``eps' gamma eps`` while Eq. (24), the matrix the
-paper hands its QP solver (``min 1/2 x'Hx + F'x``), prints the slack block ``H_eps = gamma``,
-i.e. a cost of ``1/2 gamma eps^2`` (the state block of the same matrix, ``2 (B_d'QB_d + R)``,
-does carry the factor 2 of Eq. 17, so the two equations disagree by 2 on the slacks only). We
-follow Eq. (24): it is what the paper's solver was given, so it is what produced the paper's
-numbers. A bound relaxed by ``|r| eps`` (Eq. 22) then costs ``gamma / (2 r^2)`` per squared
-unit of violation. (The calibration table of issue 14 was measured with the other reading,
-``gamma eps^2``, i.e. ``gamma / r^2``; its ``r`` equals ours times ``sqrt 2``: its r = 0.25 is
-our r = 0.177.)
-
-Relaxation coefficients (Eq. 22, open in the paper): ``MpcParams.relaxation`` serves all five
-families unless ``MpcParams.family_relaxation`` gives a pair per family. The paper presets use
-one ``r`` in each constraint's own unit, calibrated once (``acc-sumo calibrate``,
-``acc_sumo.controller.presets.CALIBRATED_RELAXATION``). One grouping is principled and offered
-(:func:`grouped_relaxation`, the ``*-fit`` presets): by what a family bounds, as MPC practice
-does. The *output* families ``dd, dv, v`` bound predicted states of Eq. (10) (Eq. 18, 19, 21),
-the *input* families ``du, u`` (:data:`INPUT_FAMILIES`) the manipulated variable ``a_des`` and
-its move (Eq. 20). MATLAB's MPC Toolbox, whose ``MinECR``/``MaxECR`` ("equal concern for
-relaxation") are the paper's ``r``, softens output bounds with ECR 1 by default and keeps input
-bounds hard (ECR 0). Hard input bounds break Fig. 7 here (both MPCs 7.56 m, below the LQR), so
-``*-fit`` keeps the outputs at the literal 1 and calibrates the inputs' ``r``: it fits the
-paper's numbers best but is not collision-free (``presets.FIT_INPUT_RELAXATION``). Scaling one
-dimensionless ``rho`` by each family's half-range (``r_f = rho (ub_f - lb_f) / 2``) was tried
-and rejected: it makes the move limit some 80 times stiffer than the input limit, and
-rho = 0.1, 0.05, 0.02 collide in Fig. 7 (rho = 0.2: min gap 2.0 / 2.4 m, score 0.63).
+A slack costs ``1/2 gamma eps^2``, the block ``H_eps = gamma`` of the matrix Eq. (24) hands the
+solver (see docs/decisions.md, "Slack cost as in Eq. (24)"). The relaxation coefficients ``r`` of
+Eq. (22) are open in the paper: one pair serves every family unless
+``MpcParams.family_relaxation`` gives one per family; :func:`grouped_relaxation` groups them by
+what a family bounds, outputs or inputs (see docs/decisions.md, "Relaxation coefficients grouped
+by outputs and inputs").
 """
 
 from __future__ import annotations
@@ -43,29 +25,60 @@ from typing import NamedTuple
 
 import numpy as np
 
+from acc_sumo.checks import require, require_pair
 from acc_sumo.controller.base import FollowState
 from acc_sumo.controller.model import FollowingModelParams, continuous_model
 from acc_sumo.controller.qp import BACKENDS, QpBackend, QpSolution
+from acc_sumo.controller.soft_constraints import SOFT_CONSTRAINTS, family_index, family_names
 from acc_sumo.signals import Timing
 
-SLACK_FAMILIES: tuple[str, ...] = ("dd", "dv", "du", "u", "v")
-"""The five softened constraint families of Eq. (18)-(21), in the order of ``eps``."""
-INPUT_FAMILIES: tuple[str, ...] = ("du", "u")
-"""The families bounding the input ``a_des`` and its move (Eq. 20); the others, ``dd, dv, v``,
-bound predicted outputs (Eq. 18, 19, 21)."""
+# Layouts (openpilot's long_mpc.py names its X_DIM the same way).
+MODEL_DIM = 3
+"""Length of the model state ``x = [dd, dv, a_h]`` of Eq. (10)."""
+XI_DD, XI_DV, XI_A, XI_U = 0, 1, 2, 3
+"""Entries of the increment-form state ``xi = [dd, dv, a_h, u(k-1)]`` of Eq. (15)."""
+XI_DIM = 4
+"""Length of ``xi``; each predicted step of ``Y`` (Eq. 16) is one such block."""
+Z_W, Z_V = XI_DIM, XI_DIM + 1
+"""Entries of ``z = [xi, w, v_h(k)]`` after ``xi``: the disturbance ``w = a_f`` and the host
+speed. The bounds are affine in ``z``; the cost only in its first ``COST_Z_DIM`` entries."""
+Z_DIM = XI_DIM + 2
+"""Length of ``z``."""
+COST_Z_DIM = XI_DIM + 1
+"""Length of ``[xi, w]``, the free response the cost sees."""
+N_WEIGHTS = 3
+"""``(Q_d, Q_v, Q_a)``: the weights of ``Q = diag(Q_d, Q_v, Q_a, Q_a)`` (Eq. 17)."""
+WEIGHT_SELECTORS = np.array(
+    [
+        [1.0 if i == XI_DD else 0.0 for i in range(XI_DIM)],
+        [1.0 if i == XI_DV else 0.0 for i in range(XI_DIM)],
+        [1.0 if i in (XI_A, XI_U) else 0.0 for i in range(XI_DIM)],
+    ]
+)
+"""Row ``k``: the entries of ``xi`` that weight ``k`` of ``(Q_d, Q_v, Q_a)`` scales."""
+
+
+def every_step(entry: int) -> slice:
+    """Rows of the stacked prediction ``Y = [xi(k+1); ...; xi(k+N_p)]`` holding ``entry``."""
+    return slice(entry, None, XI_DIM)
+
+
+SLACK_FAMILIES: tuple[str, ...] = family_names()
+"""The soft-constraint families in the order of ``eps`` (the table's order)."""
 
 
 def grouped_relaxation(r_output: float, r_input: float) -> tuple[tuple[float, float], ...]:
-    """``family_relaxation`` with ``-/+r_input`` for :data:`INPUT_FAMILIES` and ``-/+r_output``
-    for the output families (module doc)."""
+    """``family_relaxation`` with ``-/+r_input`` for the families bounding the input and its
+    move (Eq. 20) and ``-/+r_output`` for those bounding outputs (Eq. 18, 19)."""
     return tuple(
-        (-r_input, r_input) if family in INPUT_FAMILIES else (-r_output, r_output)
-        for family in SLACK_FAMILIES
+        (-r_input, r_input) if constraint.bounds_input else (-r_output, r_output)
+        for constraint in SOFT_CONSTRAINTS
     )
 
 
 DEFAULT_BACKEND = "daqp"
-"""QP back-end by measurement (``acc-sumo bench``): as exact as OSQP at 1e-7, ~24x faster."""
+"""QP back-end: as exact as OSQP and about 25 times faster (see docs/decisions.md, "DAQP as the
+default QP back-end, OSQP as fallback")."""
 
 
 @dataclass(frozen=True)
@@ -80,7 +93,7 @@ class MpcParams:
     """``R_jerk``: weight of each squared move ``du`` (Eq. 17)."""
     slack_weight: float = 20.0
     """``gamma``: weight of the slacks, the same for all five families (Eq. 23, 24); a slack
-    costs ``1/2 gamma eps^2`` (the Hessian block ``H_eps = gamma`` of Eq. 24, module doc)."""
+    costs ``1/2 gamma eps^2`` (the Hessian block ``H_eps = gamma`` of Eq. 24)."""
     relaxation: tuple[float, float] = (-1.0, 1.0)
     """``(r_min, r_max)``: relaxation coefficients of the soft bounds,
     ``lb + r_min eps <= g <= ub + r_max eps`` (Eq. 22), for every family without its own pair
@@ -94,45 +107,39 @@ class MpcParams:
     dd_bounds_m: tuple[float, float] = (0.0, 5.0)
     """Bounds on the predicted distance error ``dd`` (Eq. 18)."""
     dv_bounds_mps: tuple[float, float] = (-3.0, 3.0)
-    """Bounds on the predicted relative speed ``dv`` (Eq. 19)."""
+    """Bounds on the predicted relative speed ``dv`` (Eq. 18)."""
     du_bounds_mps2: tuple[float, float] = (-0.06, 0.06)
     """Bounds on each move ``du`` per step (Eq. 20)."""
     u_bounds_mps2: tuple[float, float] = (-5.0, 5.0)
     """Bounds on the input ``u = a_des`` over the control horizon (Eq. 20, ``a_min``/``a_max``)."""
     v_bounds_mps: tuple[float, float] = (0.0, 40.0)
-    """Bounds on the predicted host speed ``v_h`` (Eq. 21)."""
+    """Bounds on the predicted host speed ``v_h`` (Eq. 19)."""
 
     def __post_init__(self) -> None:
-        if not 1 <= self.control_steps <= self.horizon_steps:
-            raise ValueError(f"need 1 <= N_c <= N_p: {self.control_steps}, {self.horizon_steps}")
-        if not (self.jerk_weight > 0 and self.slack_weight > 0):
-            raise ValueError("R_jerk and gamma must be positive (strictly convex QP)")
-        if self.family_relaxation is not None and len(self.family_relaxation) != len(
-            SLACK_FAMILIES
-        ):
-            raise ValueError(f"family_relaxation needs one pair per family {SLACK_FAMILIES}")
+        steps_ok = 1 <= self.control_steps <= self.horizon_steps
+        require(steps_ok, self, "control_steps", "in [1, horizon_steps] (1 <= N_c <= N_p)")
+        for name in ("jerk_weight", "slack_weight"):  # R_jerk, gamma
+            require(getattr(self, name) > 0, self, name, "> 0 (a strictly convex QP)")
+        pairs = self.family_relaxation
+        count_ok = pairs is None or len(pairs) == len(SLACK_FAMILIES)
+        require(count_ok, self, "family_relaxation", f"one pair per family {SLACK_FAMILIES}")
+        name = "relaxation" if pairs is None else "family_relaxation"
         for family in SLACK_FAMILIES:
             r_min, r_max = self.relaxation_of(family)
-            if not r_min <= 0 <= r_max:
-                raise ValueError(
-                    f"relaxation of {family} needs r_min <= 0 <= r_max: {r_min, r_max}"
-                )
-        for name in (
-            "dd_bounds_m",
-            "dv_bounds_mps",
-            "du_bounds_mps2",
-            "u_bounds_mps2",
-            "v_bounds_mps",
-        ):
-            lo, hi = getattr(self, name)
-            if not lo <= hi:
-                raise ValueError(f"{name} must be (low, high) with low <= high: {(lo, hi)}")
+            rule = (
+                "r_min <= 0 <= r_max for every family "
+                f"(the relaxation of {family} is {(r_min, r_max)})"
+            )
+            require(r_min <= 0 <= r_max, self, name, rule)
+        bounds = ("dd_bounds_m", "dv_bounds_mps", "du_bounds_mps2", "u_bounds_mps2", "v_bounds_mps")
+        for bound in bounds:
+            require_pair(self, bound, strict=False)
 
     def relaxation_of(self, family: str) -> tuple[float, float]:
         """``(r_min, r_max)`` of ``family`` (one of :data:`SLACK_FAMILIES`)."""
         if self.family_relaxation is None:
             return self.relaxation
-        r_min, r_max = self.family_relaxation[SLACK_FAMILIES.index(family)]
+        r_min, r_max = self.family_relaxation[family_index(family)]
         return float(r_min), float(r_max)
 
     def relaxation_scale(self, family: str) -> float:
@@ -156,6 +163,25 @@ class QpData(NamedTuple):
     """Lower bounds (m,), ``-inf`` where a row is one-sided."""
     u: np.ndarray
     """Upper bounds (m,), ``+inf`` where a row is one-sided."""
+
+
+class FamilyRows(NamedTuple):
+    """One soft-constraint family's rows: the bounded signal ``g = moves @ dU + params @ z``."""
+
+    moves: np.ndarray
+    """Coefficients over the moves ``dU`` (rows, N_c)."""
+    params: np.ndarray
+    """Coefficients over ``z = [xi, w, v_h]`` (rows, Z_DIM)."""
+
+
+def increment_state(state: FollowState, a_des_previous_mps2: float) -> np.ndarray:
+    """``xi = [dd, dv, a_h, u(k-1)]`` of Eq. (15)."""
+    xi = np.empty(XI_DIM)
+    xi[XI_DD] = state.dd_m
+    xi[XI_DV] = state.dv_mps
+    xi[XI_A] = state.a_ego_mps2
+    xi[XI_U] = a_des_previous_mps2
+    return xi
 
 
 class MpcProblem:
@@ -187,39 +213,46 @@ class MpcProblem:
         self.n_du = n_c
         self.n_eps = len(SLACK_FAMILIES)
         self.n_x = n_c + self.n_eps
+        self.du_part = slice(0, n_c)
+        """Entries of the decision ``x`` holding the moves ``dU``."""
+        self.eps_part = slice(n_c, self.n_x)
+        """Entries of ``x`` holding the slacks ``eps``, in slack order."""
 
         # Eq. (14): forward Euler.
         a_a, b_a, g_a = continuous_model(self.model)
-        a_b = np.eye(3) + a_a * ts
+        a_b = np.eye(MODEL_DIM) + a_a * ts
         b_b = (b_a * ts).ravel()
         g_b = (g_a * ts).ravel()
         # Eq. (15): increment form, xi = [dd, dv, a_h, u(k-1)], input du(k).
-        self.a_c = np.zeros((4, 4))
-        self.a_c[:3, :3] = a_b
-        self.a_c[:3, 3] = b_b
-        self.a_c[3, 3] = 1.0
+        x = slice(0, MODEL_DIM)
+        self.a_c = np.zeros((XI_DIM, XI_DIM))
+        self.a_c[x, x] = a_b
+        self.a_c[x, XI_U] = b_b
+        self.a_c[XI_U, XI_U] = 1.0
         self.b_c = np.append(b_b, 1.0)
         self.g_c = np.append(g_b, 0.0)
 
         # Eq. (16): Y_i = A_c^i xi + sum_{j<min(i,N_c)} A_c^(i-1-j) B_c du_j
         #                          + sum_{j<i} A_c^j G_c w.
-        powers = [np.eye(4)]
+        powers = [np.eye(XI_DIM)]
         for _ in range(n_p):
             powers.append(self.a_c @ powers[-1])
         self.a_d = np.vstack(powers[1:])
-        self.b_d = np.zeros((4 * n_p, n_c))
-        self.g_d = np.zeros(4 * n_p)
+        self.b_d = np.zeros((XI_DIM * n_p, n_c))
+        self.g_d = np.zeros(XI_DIM * n_p)
         for i in range(1, n_p + 1):
-            rows = slice(4 * (i - 1), 4 * i)
+            rows = slice(XI_DIM * (i - 1), XI_DIM * i)
             for j in range(min(i, n_c)):
                 self.b_d[rows, j] = powers[i - 1 - j] @ self.b_c
             self.g_d[rows] = sum(powers[j] @ self.g_c for j in range(i))
 
         # Host speed: v(k+i) = v_h + T_s (a_h(k) + sum_{j=1}^{i-1} a_h(k+j)).
-        a_rows_xi = self.a_d[2::4]  # a_h(k+j), j = 1..N_p, as rows over xi
-        a_rows_du = self.b_d[2::4]
-        a_rows_w = self.g_d[2::4]
-        e_a = np.array([0.0, 0.0, 1.0, 0.0])
+        a_rows = every_step(XI_A)  # a_h(k+j), j = 1..N_p
+        a_rows_xi = self.a_d[a_rows]
+        a_rows_du = self.b_d[a_rows]
+        a_rows_w = self.g_d[a_rows]
+        e_a = np.zeros(XI_DIM)
+        e_a[XI_A] = 1.0
         before = np.tri(n_p, n_p, -1)  # strictly lower: sums j = 1..i-1
         self.speed_xi = ts * (e_a[None, :] + before @ a_rows_xi)
         self.speed_du = ts * (before @ a_rows_du)
@@ -232,53 +265,54 @@ class MpcProblem:
     def _build_cost(self) -> None:
         p = self.params
         n_p, n_c = p.horizon_steps, p.control_steps
-        # State selectors of Q = diag(Q_d, Q_v, Q_a, Q_a): which entries of xi each weight scales.
-        selectors = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 1]], dtype=float)
-        free = np.hstack([self.a_d, self.g_d[:, None]])  # free response over z = [xi, w]
+        du, eps = self.du_part, self.eps_part
+        free = np.hstack([self.a_d, self.g_d[:, None]])  # free response over [xi, w]
         self._p_const = np.zeros((self.n_x, self.n_x))
-        self._p_const[:n_c, :n_c] = 2.0 * p.jerk_weight * np.eye(n_c)
-        self._p_const[n_c:, n_c:] = p.slack_weight * np.eye(self.n_eps)  # Eq. 24: H_eps = gamma
-        p_pieces = np.zeros((3, self.n_x, self.n_x))
-        q_pieces = np.zeros((3, self.n_x, 5))
-        for k, sel in enumerate(selectors):
+        self._p_const[du, du] = 2.0 * p.jerk_weight * np.eye(n_c)
+        self._p_const[eps, eps] = p.slack_weight * np.eye(self.n_eps)  # Eq. 24: H_eps = gamma
+        p_pieces = np.zeros((N_WEIGHTS, self.n_x, self.n_x))
+        q_pieces = np.zeros((N_WEIGHTS, self.n_x, COST_Z_DIM))
+        for k, sel in enumerate(WEIGHT_SELECTORS):
             e_k = np.tile(sel, n_p)  # diagonal of the stacked selector
-            p_pieces[k, :n_c, :n_c] = 2.0 * self.b_d.T @ (e_k[:, None] * self.b_d)
-            q_pieces[k, :n_c, :] = 2.0 * self.b_d.T @ (e_k[:, None] * free)
-        self._p_pieces = p_pieces.reshape(3, -1)  # P = P0 + weights @ pieces
-        self._q_pieces = q_pieces.reshape(3 * self.n_x, 5)  # q = weights @ (pieces z)
+            p_pieces[k, du, du] = 2.0 * self.b_d.T @ (e_k[:, None] * self.b_d)
+            q_pieces[k, du, :] = 2.0 * self.b_d.T @ (e_k[:, None] * free)
+        self._p_pieces = p_pieces.reshape(N_WEIGHTS, -1)  # P = P0 + weights @ pieces
+        self._q_pieces = q_pieces.reshape(N_WEIGHTS * self.n_x, COST_Z_DIM)  # q = w @ (pieces z)
 
     # -- Eq. (18)-(23): softened constraints ----------------------------------------------------
+    def _family_rows(self) -> dict[str, FamilyRows]:
+        """Each family's constrained signal over the horizon, ``g = G dU + C z``."""
+        n_p, n_c = self.params.horizon_steps, self.params.control_steps
+        zeros = np.zeros((n_p, 1))
+
+        def predicted(entry: int) -> FamilyRows:  # one entry of xi(k+1..k+N_p)
+            rows = every_step(entry)
+            return FamilyRows(
+                self.b_d[rows], np.hstack([self.a_d[rows], self.g_d[rows, None], zeros])
+            )
+
+        e_u = np.zeros((n_c, Z_DIM))
+        e_u[:, XI_U] = 1.0  # u(k+j) = u(k-1) + sum du: z starts with xi
+        return {
+            "dd": predicted(XI_DD),
+            "dv": predicted(XI_DV),
+            "du": FamilyRows(np.eye(n_c), np.zeros((n_c, Z_DIM))),
+            "u": FamilyRows(np.tri(n_c), e_u),
+            "v": FamilyRows(
+                self.speed_du, np.hstack([self.speed_xi, self.speed_w[:, None], zeros + 1.0])
+            ),
+        }
+
     def _build_constraints(self) -> None:
         p = self.params
-        n_p, n_c = p.horizon_steps, p.control_steps
-        # Each family: g = G dU + C z + c, z = [xi (4), w, v_h].
-        zeros = np.zeros((n_p, 1))
-        e_u = np.zeros((n_c, 6))
-        e_u[:, 3] = 1.0
-        families = [
-            (
-                self.b_d[0::4],
-                np.hstack([self.a_d[0::4], self.g_d[0::4, None], zeros]),
-                p.dd_bounds_m,
-            ),
-            (
-                self.b_d[1::4],
-                np.hstack([self.a_d[1::4], self.g_d[1::4, None], zeros]),
-                p.dv_bounds_mps,
-            ),
-            (np.eye(n_c), np.zeros((n_c, 6)), p.du_bounds_mps2),
-            (np.tri(n_c), e_u, p.u_bounds_mps2),
-            (
-                self.speed_du,
-                np.hstack([self.speed_xi, self.speed_w[:, None], zeros + 1.0]),
-                p.v_bounds_mps,
-            ),
-        ]
-        g = np.vstack([f[0] for f in families])
-        c = np.vstack([f[1] for f in families])
-        family = np.concatenate([np.full(len(f[0]), i) for i, f in enumerate(families)])
-        lb = np.concatenate([np.full(len(f[0]), f[2][0]) for f in families])
-        ub = np.concatenate([np.full(len(f[0]), f[2][1]) for f in families])
+        n_c = p.control_steps
+        rows = self._family_rows()
+        families = [(rows[sc.name], sc.bounds(p)) for sc in SOFT_CONSTRAINTS]
+        g = np.vstack([f.moves for f, _ in families])
+        c = np.vstack([f.params for f, _ in families])
+        family = np.concatenate([np.full(len(f.moves), i) for i, (f, _) in enumerate(families)])
+        lb = np.concatenate([np.full(len(f.moves), low) for f, (low, _) in families])
+        ub = np.concatenate([np.full(len(f.moves), high) for f, (_, high) in families])
         one_hot = np.eye(self.n_eps)[family]
         r_min, r_max = np.array([p.relaxation_of(f) for f in SLACK_FAMILIES]).T  # (5,) each
         m = len(g)
@@ -295,7 +329,7 @@ class MpcProblem:
         inf_m, inf_e = np.full(m, np.inf), np.full(self.n_eps, np.inf)
         self._l_const = np.concatenate([lb, -inf_m, np.zeros(self.n_eps)])
         self._u_const = np.concatenate([inf_m, ub, inf_e])
-        zero_c = np.zeros((self.n_eps, 6))
+        zero_c = np.zeros((self.n_eps, Z_DIM))
         self._l_map = np.vstack([c, np.zeros_like(c), zero_c])
         self._u_map = np.vstack([np.zeros_like(c), c, zero_c])
 
@@ -310,15 +344,15 @@ class MpcProblem:
     ) -> QpData:
         """The QP for state ``xi = [dd, dv, a_h, u(k-1)]``, host speed, lead acceleration."""
         w = np.asarray(weights, dtype=float)
-        z = np.array([xi[0], xi[1], xi[2], xi[3], a_f])
-        q = w @ (self._q_pieces @ z).reshape(3, self.n_x)
-        z6 = np.append(z, v_h)
+        z_cost = np.array([*xi[:XI_DIM], a_f])  # [xi, w]
+        q = w @ (self._q_pieces @ z_cost).reshape(N_WEIGHTS, self.n_x)
+        z = np.append(z_cost, v_h)  # [xi, w, v_h]
         return QpData(
             P=self.hessian(w),
             q=q,
             A=self.A,
-            l=self._l_const - self._l_map @ z6,
-            u=self._u_const - self._u_map @ z6,
+            l=self._l_const - self._l_map @ z,
+            u=self._u_const - self._u_map @ z,
         )
 
     def predict(
@@ -327,7 +361,7 @@ class MpcProblem:
         """Predicted ``xi(k+1..k+N_p)`` (shape (N_p, 4)) and ``v_h(k+1..k+N_p)`` (N_p,)."""
         y = self.a_d @ xi + self.b_d @ du + self.g_d * a_f
         v = v_h + self.speed_xi @ xi + self.speed_du @ du + self.speed_w * a_f
-        return y.reshape(-1, 4), v
+        return y.reshape(-1, XI_DIM), v
 
 
 @dataclass(frozen=True)
@@ -364,11 +398,9 @@ class MpcFollowLaw:
     primary increments ``failures`` (``holds`` counts the steps held); the log flags it with
     ``solver_fallback = 1``. A back-end that raised is set up afresh on the next step.
 
-    Default back-end: DAQP. Both agree with an exact (Clarabel) solution to Clarabel's own accuracy
-    (~4e-6 on the first move; OSQP and DAQP agree with each other to ~2e-11), but DAQP, an
-    active-set method, is exact by construction and about 25x faster per step on random states
-    (median ~32 us vs ~0.8 ms, p99 ~76 us vs ~16 ms; ``acc-sumo bench``). OSQP, the
-    solver the paper names, is the fallback.
+    Default back-end DAQP, an active-set method exact by construction; OSQP, the solver the paper
+    names, is the fallback (see docs/decisions.md, "DAQP as the default QP back-end, OSQP as
+    fallback").
     """
 
     def __init__(
@@ -422,7 +454,7 @@ class MpcFollowLaw:
         """One MPC decision for ``state`` and ``u(k-1)`` (without side effects on the output)."""
         start = time.perf_counter()  # the logged time covers weights, QP assembly and solve
         self._weights = tuple(float(x) for x in self.weights(state))  # type: ignore[assignment]
-        xi = np.array([state.dd_m, state.dv_mps, state.a_ego_mps2, a_des_previous_mps2])
+        xi = increment_state(state, a_des_previous_mps2)
         data = self.problem.qp(xi, state.v_ego_mps, state.a_lead_mps2, self._weights)
         primary, secondary = self.backend_names
         solution = self._solve_with(primary, data)
@@ -432,10 +464,10 @@ class MpcFollowLaw:
             solution = self._solve_with(secondary, data)
             status = f"{primary}:{status}->{secondary}:{solution.status}"
         elapsed = time.perf_counter() - start
-        n_c = self.problem.n_du
         if solution.ok:
-            du0 = float(solution.x[0])
-            slacks = dict(zip(SLACK_FAMILIES, map(float, solution.x[n_c:]), strict=True))
+            du0 = float(solution.x[self.problem.du_part][0])
+            eps = solution.x[self.problem.eps_part]
+            slacks = dict(zip(SLACK_FAMILIES, map(float, eps), strict=True))
         else:
             self.holds += 1
             du0, slacks, status = 0.0, dict(_NAN_SLACKS), f"hold({status})"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from acc_sumo.checks import require
 from acc_sumo.controller.acc import AccParams
 from acc_sumo.controller.fuzzy import FuzzyParams
 from acc_sumo.controller.lqr import LqrParams
@@ -50,39 +51,17 @@ class ControllerPreset:
     """Membership functions and rules, Table 1 (identical in both)."""
 
     def __post_init__(self) -> None:
-        for label, values in (
-            ("constant_weights", self.constant_weights),
-            ("fuzzy_gains", self.fuzzy_gains),
-        ):
-            if len(values) != 3 or min(values) < 0:
-                raise ValueError(f"{label} must be three non-negative numbers, got {values}")
+        for name in ("constant_weights", "fuzzy_gains"):
+            values = getattr(self, name)
+            ok = len(values) == 3 and min(values) >= 0
+            require(ok, self, name, "three non-negative numbers")
 
 
 CALIBRATED_RELAXATION: float = 0.25
 """``r`` of the paper presets: ``(r_min, r_max) = (-r, +r)`` for all five soft-constraint
-families (Eq. 22; open in the paper), the one place this value lives.
-
-Provenance: ``acc-sumo calibrate`` on 2026-12-15 on the code of issue 14 (lower-loop
-anti-windup, IMU with measured jerk, fitted membership shapes, the fuzzy lookup table), default
-grid ``1, 0.7, 0.5, 0.4, 0.35, 0.3, 0.27, 0.25, 0.22, 0.2, 0.18, 0.16, 0.14, 0.12, 0.1, 0.07``,
-Table 3 seeds 1-10 (results/paper/calibration/). Rule: the lowest score (mean |ln(ours/paper)|
-over the 16 printed constant/dynamic MPC numbers, Table 3 jerk from the measured acceleration)
-among the values that keep every Fig. 7/8 claim and the Table 3 max-jerk claim in >= 7 of 10
-seeds. Result: r = 0.25, score 0.356 (issue 14 asked for <= 0.30: not met), Table 3 max-jerk
-ordering in 8 of 10 seeds (literal r = 1: score 0.383, 0 of 10). The lowest score overall,
-0.291 at r = 0.4, keeps the Fig. 7/8 claims but the max-jerk claim in 0 of 10 seeds.
-The grouped fit of the ``*-fit`` presets (:data:`FIT_INPUT_RELAXATION`) scores 0.288 but is
-not the default: it makes this MPC collide with stationary cars (see there).
-Known cost: with any r <= 0.4 the constant-weight MPC stops 1.83 m (criterion 2 m) behind the
-stationary car of ``maneuvers/ncap_ad_stationary_130kmh`` (3.82 m at r = 1): acquiring the car
-145 m ahead it first accelerates toward it (dd = +70 m outweighs dv = -36 m/s with equal
-weights), and the stiffer move limit then builds the braking up too late; capping at the set
-speed (``--limit-to-set-speed``) removes the acceleration but not the late braking (1.84 m);
-the AEB (``--aeb``) stops it 3.18 m behind. The dynamic MPC passes (3.39 m). Relaxing only
-dd's upper bound more (``r_max`` of dd 1.5-8, the "falling behind" side of Eq. 18) gives
-2.01-2.04 m at a score of 0.354: a pass by centimetres, so not adopted. The car is confirmed
-0.75 s after it enters the radar's 174 m range (at 146 m; the camera sees 80 m).
-Slack cost ``1/2 gamma eps^2`` (Eq. 24): this r = 0.25 is issue 14's r = 0.354 (times sqrt 2)."""
+families (Eq. 22; open in the paper), the one place this value lives. Calibrated by
+``acc-sumo calibrate`` as the best fit to the paper's numbers that keeps its Fig. 7/8 and
+Table 3 max-jerk claims (see docs/decisions.md, "Calibrated relaxation coefficient r = 0.25")."""
 LITERAL_RELAXATION: float = 1.0
 """The literal reading of Eq. (22): ``r = -/+1``, each bound relaxed by ``eps`` in its own unit
 (the ``*-literal`` presets, and the output families of ``*-fit``)."""
@@ -90,19 +69,9 @@ LITERAL_RELAXATION: float = 1.0
 
 FIT_INPUT_RELAXATION: float = 0.25
 """``r`` of the input families ``du, u`` in the ``*-fit`` presets, whose output families
-``dd, dv, v`` keep the literal r = 1 (the MPC Toolbox grouping, :mod:`acc_sumo.controller.mpc`).
-
-Provenance: ``acc-sumo calibrate --output-r 1`` on 2026-12-15, same code, grid, seeds and rule
-as :data:`CALIBRATED_RELAXATION` (results/paper/calibration/grouped/). Result: r = 0.25, score
-0.288 (issue 14 asks <= 0.30), every Fig. 7/8 claim, the Table 3 max-jerk ordering in 8 of 10
-seeds. Why it is not the paper presets' default: ``acc-sumo check`` falls from 54 to 49 of 63
-cases. The constant-weight MPC collides with the stationary car of
-``ncap_ad_stationary_130kmh`` (-0.40 m; with ``--aeb`` still -0.05 m) and
-``ncap_ad_stationary_80kmh``, and stops 0.16 m behind in
-``openpilot_approach_stopped_25mps_120m``; the dynamic MPC misses ``ncap_ccrb_6mps2_12m``
-(1.93 m). Soft distance and speed bounds with stiff move bounds build the braking up late.
-Softer outputs at 0.5 or 0.7 still collide; no grouping tried kept the check and reached 0.30
-(dd, dv, v and du, u scanned in three groups, issue 14's closing note)."""
+``dd, dv, v`` keep the literal r = 1 (:func:`~acc_sumo.controller.mpc.grouped_relaxation`).
+Closest to the paper's numbers but not collision-free, so not the default (see
+docs/decisions.md, "Input-family fit of r (*-fit presets), not the default")."""
 
 
 def paper_mpc(r_input: float = CALIBRATED_RELAXATION, r_output: float | None = None) -> MpcParams:

@@ -1,4 +1,4 @@
-"""Quadratic-programme back-ends for the MPC of Eq. (24) (SPEC section 5).
+"""Quadratic-programme back-ends for the MPC of Eq. (24).
 
 Both back-ends solve the same problem
 
@@ -90,15 +90,9 @@ class OsqpBackend:
         "warm_starting": True,
         "verbose": False,
     }
-    """Default settings: tight enough for a first move within 1e-4 of the exact optimum.
-
-    Measured on 1000 random states (see :mod:`acc_sumo.studies.bench`): ADMM needs hundreds of
-    iterations on this QP (median ~400, worst ~25 000), so ``max_iter`` is raised and the step
-    size ``rho`` is adapted more often and more eagerly than OSQP's defaults; looser tolerances
-    (1e-5) made polishing fail on ~1 % of states with first-move errors up to 2e-2. With the
-    slack block of Eq. (24) (``H_eps = gamma``, half the earlier ``2 gamma``) an interval of 10
-    hit ``max_iter`` on 2 of 600 warm-started states; 25 solved all of them, first moves within
-    2e-12 of DAQP, at r = 1 and r = 0.2 (issue 14)."""
+    """Default settings: tight enough for a first move within 1e-4 of the exact optimum; ADMM
+    needs hundreds of iterations on this QP, hence the raised ``max_iter`` and the eager
+    adaptation of ``rho`` (see docs/decisions.md, "OSQP settings")."""
 
     def __init__(self, **settings: float | bool) -> None:
         self.settings = {**self.SETTINGS, **settings}
@@ -203,17 +197,17 @@ class DaqpBackend:
 
     def _write_bounds(self, lower: np.ndarray | None, upper: np.ndarray | None) -> None:
         """Bounds in DAQP's layout: ``n`` simple bounds (+-inf when free), then general rows."""
-        n = self._n
+        simple, general = slice(0, self._n), slice(self._n, None)
         if upper is not None:
             upper = np.asarray(upper, dtype=float)
-            self._upper[:n] = np.inf
+            self._upper[simple] = np.inf
             self._upper[self._bound_vars] = upper[self._bound_rows]
-            self._upper[n:] = upper[self._general_rows]
+            self._upper[general] = upper[self._general_rows]
         if lower is not None:
             lower = np.asarray(lower, dtype=float)
-            self._lower[:n] = -np.inf
+            self._lower[simple] = -np.inf
             self._lower[self._bound_vars] = lower[self._bound_rows]
-            self._lower[n:] = lower[self._general_rows]
+            self._lower[general] = lower[self._general_rows]
 
     def setup(
         self,

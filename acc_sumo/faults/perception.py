@@ -32,7 +32,7 @@ FROZEN = {"radar": "radar_frozen", "camera": "camera_frozen"}
 GHOST_ID = "ghost"
 SILENT_AFTER_S = 0.5
 """A radar without a frame this long (10 cycles; random frame loss is 2 % per cycle) reports
-itself faulty."""
+itself faulty (docs/decisions.md, "Fail-safe thresholds")."""
 
 
 class _FaultySensorModel:

@@ -18,9 +18,10 @@ from matplotlib.figure import Figure
 
 from acc_sumo.figures.style import mark_collision, save_png
 from acc_sumo.sensors.fusion import FusionParams
+from acc_sumo.sensors.perception import make_fusion_rule
 from acc_sumo.sensors.settings import SensorSettings
 
-STYLE = {
+SOURCE_STYLE = {
     "ref": {"color": "black", "linewidth": 2.2, "label": "truth"},
     "radar": {
         "color": "tab:red",
@@ -66,19 +67,22 @@ class FusionGates:
     box for the paper's rule; ``None`` (any range the radar covers) for the highway rule."""
     keep_lat_m: tuple[float, float]
     """y range of the same: Eq. (8)'s box, or the highway rule's corridor."""
+    keep_label: str
+    """What the rule calls that region (``FusionRule.region_label``)."""
 
     @classmethod
     def of(cls, sensors: SensorSettings, fusion: FusionParams | None = None) -> FusionGates:
         """The gates of a run with ``sensors`` and the fusion parameters ``fusion`` (default:
         the perception's, ``FusionParams()``)."""
-        fusion = fusion or FusionParams()
-        if sensors.fusion_rule == "paper":
-            keep_long, keep_lat = fusion.safety_long_m, fusion.safety_lat_m
-        else:
-            half = fusion.corridor_half_width_m
-            keep_long, keep_lat = None, (-half, half)
+        rule = make_fusion_rule(sensors, fusion)
+        keep_long, keep_lat = rule.unmatched_radar_region()
         return cls(
-            sensors.long_gate_m, sensors.lat_gate_m, sensors.fusion_rule, keep_long, keep_lat
+            sensors.long_gate_m,
+            sensors.lat_gate_m,
+            rule.name,
+            keep_long,
+            keep_lat,
+            rule.region_label,
         )
 
     def lines(self, axis: str) -> list[tuple[str, tuple[float, ...], str]]:
@@ -88,10 +92,11 @@ class FusionGates:
             if axis == "x"
             else (self.lat_gate_m, self.keep_lat_m)
         )
-        where = "Eq. (8) box" if self.rule == "paper" else "highway rule corridor"
         lines = [("preprocess", gate, f"preprocessing gate {axis} in ({gate[0]:g}, {gate[1]:g}) m")]
         if keep is not None:
-            label = f"unmatched radar kept: {where} {axis} in ({keep[0]:g}, {keep[1]:g}) m"
+            label = (
+                f"unmatched radar kept: {self.keep_label} {axis} in ({keep[0]:g}, {keep[1]:g}) m"
+            )
             lines.append(("fusion", keep, label))
         return lines
 
@@ -109,7 +114,7 @@ def fusion_figure(trace: pd.DataFrame, title: str = "", gates: FusionGates | Non
     data stop; ``None`` draws none (a trace does not say which settings made it)."""
     figure = Figure(figsize=(10, 7.0), layout="constrained")
     lateral, longitudinal = figure.subplots(2, 1, sharex=True)
-    for source, style in STYLE.items():
+    for source, style in SOURCE_STYLE.items():
         lateral.plot(trace["t_s"], trace[f"{source}_y_m"], **style)
         longitudinal.plot(trace["t_s"], trace[f"{source}_x_m"], **style)
     if gates is not None:

@@ -1,5 +1,6 @@
-"""Step responses of the closed lower loop (lower controller + EV plant), before and after the
-transit condition of the PID anti-windup (issue 14, item 4).
+"""Step responses of the closed lower loop (lower controller + EV plant), without and with the
+transit condition of the PID anti-windup (see docs/decisions.md, "Anti-windup: conditional
+integration with a transit condition").
 
 :func:`lower_step_responses` simulates the loop (``LowerController`` + ``ElectricVehiclePlant`` at
 the 20 Hz control period, no SUMO) for the cases of :data:`CASES`; :func:`lower_step_figure`
@@ -17,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from acc_sumo.controller.model import FollowingModelParams
 from acc_sumo.figures.style import save_png
 from acc_sumo.signals import Timing
 from acc_sumo.vehicle.lower_controller import LowerController
@@ -35,10 +37,10 @@ __all__ = [
     "plot_lower_step_response",
 ]
 
-CONTROL_PERIOD_S = 0.05
-"""Control period of the lower controller (the paper's 20 Hz)."""
-MODEL_GAIN, MODEL_TIME_CONSTANT_S = 0.98, 0.53
-"""K_L, T_L of the lower-loop model the MPC assumes (Eq. 9-10, SPEC 3), drawn for comparison."""
+CONTROL_PERIOD_S = Timing().step_s
+"""Control period of the lower controller (the 20 Hz of :class:`~acc_sumo.signals.Timing`)."""
+MODEL = FollowingModelParams()
+"""Holds K_L, T_L of the lower-loop model the MPC assumes (Eq. 9-10), drawn for comparison."""
 
 
 @dataclass(frozen=True)
@@ -61,7 +63,8 @@ BEFORE = LoopConfig(
     actuators=ActuatorParams(motor_time_constant_s=0.8),
     color="tab:red",
 )
-"""The lower loop before issue 14 (drive steps overshoot by about 24 %)."""
+"""The lower loop without the transit condition and with the earlier motor lag tau_m = 0.8 s
+(drive steps overshoot by about 24 %)."""
 AFTER = LoopConfig(
     label="after: + no integration while the feed-forward is in transit",
     lower=LowerControllerParams(),
@@ -149,7 +152,7 @@ def lower_step_figure(
             ax.plot(t, a, color=config.color, label=f"{config.label} ({share:.1f} % overshoot)")
         ax.step(t, a_des, where="post", color="black", linestyle="--", label="a_des")
         if case.step_at_s == 0.0:
-            model = MODEL_GAIN * a_des * (1.0 - np.exp(-t / MODEL_TIME_CONSTANT_S))
+            model = MODEL.lower_gain * a_des * (1.0 - np.exp(-t / MODEL.lower_time_constant_s))
             ax.plot(t, model, color="0.5", linestyle=":", label="K_L / (T_L s + 1), Eq. (9)")
         ax.set_title(case.title)
         ax.set_xlabel("t [s]")

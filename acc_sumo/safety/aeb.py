@@ -13,7 +13,8 @@ A stage, once entered, holds until the TTC has risen above its threshold by
 :attr:`AebParams.release_margin_s`, or the ego stands still. The AEB's demand replaces the ACC's
 command when it is lower (``min``). Its input is the truth of the nearest road user in the ego's
 corridor (an idealised sensor path of its own), so faults injected into the ACC's sensors do not
-reach it: it bounds what an AEB could do, it does not model a particular one.
+reach it: it bounds what an AEB could do, it does not model a particular one
+(docs/decisions.md, "Staged AEB by time to collision").
 """
 
 from __future__ import annotations

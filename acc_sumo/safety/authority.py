@@ -12,7 +12,8 @@ Profiles:
 
 A takeover request is raised when the demand lies below the authority's deceleration limit
 for longer than :attr:`AuthorityParams.tor_after_s`: the driver (or an AEB) must act; it is
-released once the demand is back inside the limit.
+released once the demand is back inside the limit (docs/decisions.md, "Authority profiles and
+the takeover request").
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
 """TOML in, validated models out; every problem as one :class:`ScenarioError` line.
 
-The models of :mod:`acc_sumo.scenario.spec` (and the sweep file's, ``acc_sumo.studies.sweep``)
-validate; this module reads the file and words pydantic's findings for a person: the file, the
-dotted key (``vehicles[1].speed_profile[2]``) and what is wrong, with the allowed range and its
-unit, the type in words, and a close match for a mistyped key. Of several problems, the one that
-comes first in the file is reported.
+The models of :mod:`acc_sumo.scenario.spec` (and the sweep file's,
+:mod:`acc_sumo.scenario.sweep_file`) validate; this module reads the file and words pydantic's
+findings for a person: the file, the dotted key (``vehicles[1].speed_profile[2]``) and what is
+wrong, with the allowed range and its unit, the type in words, and a close match for a mistyped
+key. Of several problems, the one that comes first in the file is reported.
 """
 
 from __future__ import annotations
@@ -25,7 +25,9 @@ from pydantic import BaseModel, TypeAdapter, ValidationError
 from pydantic.fields import FieldInfo
 from pydantic.json_schema import SkipJsonSchema
 
-from acc_sumo.scenario.spec import FromModel, Loc, Problem, Say, Scenario, ScenarioError
+from acc_sumo.scenario.settings_models import FromModel
+from acc_sumo.scenario.spec import Scenario
+from acc_sumo.scenario.vocabulary import Loc, Problem, Say, ScenarioError
 
 __all__ = ["load_scenario", "parse_scenario", "read_toml", "validate"]
 

@@ -19,7 +19,7 @@ import pydantic.dataclasses
 from pydantic import ConfigDict, Field, Strict, model_validator
 
 from acc_sumo.controller import CONTROLLERS
-from acc_sumo.scenario.spec import (
+from acc_sumo.scenario.vocabulary import (
     MODEL_CONFIG,
     Loc,
     Number,

@@ -1,4 +1,4 @@
-"""The one perception contract, like the controller contract (STYLE point 3).
+"""The one perception contract, like the controller contract (:mod:`acc_sumo.controller`).
 
 A perception turns SUMO's truth of one instant and the host's own motion into the in-path
 target the upper controller follows (Fig. 1: sensors -> fusion -> target). ``ideal`` and

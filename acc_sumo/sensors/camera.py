@@ -1,4 +1,4 @@
-"""The mono camera of Fig. 2 (Mobileye ME560-like), paper Section 3, SPEC section 9.
+"""The mono camera of Fig. 2 (Mobileye ME560-like), paper Sec. 3.
 
 What the model reproduces:
 
@@ -11,7 +11,7 @@ What the model reproduces:
   both when the frame is lost and when nothing is seen. The receiver cannot tell the two apart,
   as with the real ME560 on CAN.
 
-Chosen details (the paper is silent, SPEC section 11):
+Chosen details (the paper is silent):
 
 - Coverage: the object's rear centre (``SceneObject.x_m``, ``y_m``), in the camera's frame,
   is ahead, within ``range_m`` (straight-line distance from the camera) and within
@@ -74,10 +74,6 @@ class CameraModel:
         self._ids: dict[str, int] = {}
         self._next_id = 0
         self._noise = CorrelatedNoise(3, self.settings.noise_time_constant_s, self.rng)
-
-    def track_id_of(self, object_id: str) -> int | None:
-        """The id the camera currently gives the truth object ``object_id`` (evaluation only)."""
-        return self._ids.get(object_id)
 
     def measure(self, t_s: float, objects: Sequence[SceneObject]) -> SensorFrame | None:
         """One camera cycle sensed at ``t_s``: the frame sent, or ``None``.

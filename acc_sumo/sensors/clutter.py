@@ -3,7 +3,7 @@
 The paper's Eq. (8) keeps an unmatched radar target only inside a narrow box ahead; anything
 else is "debris located on either side of the vehicle, such as roadside trees". The highway
 rule keeps radar-only tracks at any range but confirms one that never moved only when its
-filtered lateral position stays inside the lane (``highway.py``). This module
+filtered lateral position stays inside the lane (:mod:`acc_sumo.sensors.highway`). This module
 supplies such objects: a line of stationary poles beside the right road edge, one every
 ``RadarSettings.clutter_spacing_m`` of road, at fixed absolute road positions so that the same
 pole keeps its identity (``clutter-<k>``) while the ego drives past it.

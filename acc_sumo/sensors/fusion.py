@@ -1,23 +1,18 @@
-"""Decision-level fusion of radar and camera tracks, Section 3 of the paper (SPEC section 9).
+"""Decision-level fusion of radar and camera tracks: the fusion block of Fig. 1 (paper Sec. 3).
 
-Signal flow of one fusion cycle, as the paper describes it after preprocessing:
+One cycle of :class:`DecisionFusion`, after the preprocessing chains, in signal-flow order:
 
-1. time synchronisation: pair the radar and camera sequences by nearest timestamps
-   (:func:`pair_by_time`, the paper's ROS message synchronisation);
-2. matching, Eq. (6): Mahalanobis distance of every radar/camera pair (:func:`mahalanobis_sq`),
-   Global Nearest Neighbour assignment over the gated pairs (:func:`gnn_assign`);
-3. fusion, Eq. (7): weighted positions of each matched pair (:func:`fuse_pair`);
-4. unmatched or out-of-gate, Eq. (8): a radar track inside the safety box is kept, anything else
-   is roadside clutter (:func:`keep_unmatched_radar`); camera tracks are output on their own.
-
-That is the paper's rule (``FusionParams.highway is None``). The default highway rule
-(``FusionParams.highway``, :mod:`acc_sumo.sensors.highway`) gates pairs at range and by speed,
-replaces Eq. (8) by confirmed radar-only tracks in the corridor, drops camera duplicates and
-checks the target's plausibility before the controller sees it.
-
-:func:`fuse` chains 2-4 for one synchronised pair of sequences. :class:`DecisionFusion` is the
-stateful block of Fig. 1: it holds the latest sequence of each sensor, applies the time rule,
-fuses, and picks the in-path target the upper controller follows.
+1. time rule: the radar is the reference; the held camera sequence is used as it is within
+   ``max_sync_skew_s`` of the radar's time, carried there by Eq. (5) at constant speed up to
+   ``max_age_s``, dropped beyond; with no radar sequence held the camera tracks are output
+   alone (the paper: "only the target data from the camera will be outputted");
+2. the fusion rule (:class:`FusionRule`, chosen once at construction): the paper's Eq. (6)-(8)
+   (:mod:`acc_sumo.sensors.fusion_paper`) or the highway rule (:mod:`acc_sumo.sensors.highway`).
+   Both gate pairs by the Mahalanobis distance of Eq. (6) (:func:`mahalanobis_sq`), match them by
+   Global Nearest Neighbour (:func:`gnn_assign`) and fuse a matched pair by Eq. (7)
+   (:func:`fuse_pair`); they differ in the gate and in what they keep unmatched;
+3. target selection: the nearest fused object ahead in the corridor, passed through the rule's
+   :meth:`FusionRule.select`, with its acceleration ``a_f`` filtered.
 
 All positions are in the vehicle frame of :mod:`acc_sumo.sensors.types` (ego front bumper,
 +x forward, +y left).
@@ -28,12 +23,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import Protocol
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from acc_sumo.checks import require, require_non_negative, require_pair, require_positive
 from acc_sumo.kinematics import predict_constant_acceleration
-from acc_sumo.sensors.highway import HighwayParams, RadarConfirmation, TargetGuard
+from acc_sumo.sensors.settings import CameraSettings, RadarSettings
 from acc_sumo.sensors.types import FusedObject, SensorName, Track
 from acc_sumo.signals import Target
 
@@ -86,23 +83,19 @@ class FusionParams:
     compensate_latency: bool = True
     """Carry the target's gap from its measurement time to the control time with its relative
     speed (not in the paper; its sensors' latency is not discussed)."""
-    highway: HighwayParams | None = None
-    """The highway rule's parameters; ``None``: the paper's Eq. (6)-(8) exactly."""
 
     def __post_init__(self) -> None:
-        if not (0.0 <= self.radar_long_weight <= 1.0 and 0.0 <= self.radar_lat_weight <= 1.0):
-            raise ValueError(f"Eq. (7) weights must lie in [0, 1]: {self}")
-        if not (math.isfinite(self.gate_threshold) and self.gate_threshold > 0.0):
-            raise ValueError(f"gate threshold G_0 must be positive and finite: {self}")
-        if self.long_sigma_m <= 0.0 or self.lat_sigma_m <= 0.0:
-            raise ValueError(f"S must be positive definite (sigmas > 0): {self}")
-        for low, high in (self.safety_long_m, self.safety_lat_m):
-            if not low < high:
-                raise ValueError(f"Eq. (8) box bounds must satisfy low < high: {self}")
-        if self.max_sync_skew_s < 0.0 or self.max_age_s < self.max_sync_skew_s:
-            raise ValueError(f"need 0 <= max_sync_skew_s <= max_age_s: {self}")
-        if self.corridor_half_width_m <= 0.0 or self.accel_filter_s < 0.0:
-            raise ValueError(f"corridor must be > 0 and filter time constant >= 0: {self}")
+        for name in ("radar_long_weight", "radar_lat_weight"):
+            require(0.0 <= getattr(self, name) <= 1.0, self, name, "an Eq. (7) weight in [0, 1]")
+        gate = self.gate_threshold
+        require(math.isfinite(gate) and gate > 0.0, self, "gate_threshold", "positive and finite")
+        require_positive(self, "long_sigma_m", "lat_sigma_m")  # S positive definite
+        require_pair(self, "safety_long_m")  # the Eq. (8) box
+        require_pair(self, "safety_lat_m")
+        require_non_negative(self, "max_sync_skew_s")
+        require(self.max_age_s >= self.max_sync_skew_s, self, "max_age_s", ">= max_sync_skew_s")
+        require_positive(self, "corridor_half_width_m")
+        require_non_negative(self, "accel_filter_s")
 
     @property
     def covariance(self) -> np.ndarray:
@@ -136,19 +129,20 @@ def mahalanobis_sq(radar_xy: np.ndarray, camera_xy: np.ndarray, S: np.ndarray) -
     return np.einsum("nmi,ij,nmj->nm", V, S_inv, V)
 
 
-def gnn_assign(cost: np.ndarray, gate: float) -> list[tuple[int, int]]:
-    """Global Nearest Neighbour assignment of radar rows to camera columns (Section 3).
+def gnn_assign(cost: np.ndarray | Sequence[Sequence[float]], gate: float) -> list[tuple[int, int]]:
+    """Global Nearest Neighbour assignment of radar rows to camera columns (Sec. 3).
 
     Among the pairs with ``cost <= gate`` (Eq. 6: ``D^2 <= G_0``), the one-to-one matching with
     the most pairs and, among those, the smallest sum of distances ("the matching scheme with the
-    smallest sum of MD"). Out-of-gate entries get a finite cost larger than any sum of in-gate
-    costs, so the solver uses them only when it must (rectangular or sparse problems) and they
-    are dropped afterwards: a pair above the gate is never returned.
+    smallest sum of MD"); a pair above the gate is never returned. One radar or one camera track
+    (most cycles) takes the plain-float path (:func:`_nearest_in_gate`): numpy's per-call
+    overhead would cost more than the arithmetic; more take :func:`_optimal_assignment`.
 
     Parameters
     ----------
     cost
-        ``(n, m)`` matrix of ``D^2``; ``n`` or ``m`` may be 0. ``nan``/``inf`` count as gated out.
+        ``(n, m)`` matrix of ``D^2`` (an array or a sequence of rows); ``n`` or ``m`` may be 0.
+        ``nan``/``inf`` count as gated out.
     gate
         ``G_0``.
 
@@ -157,16 +151,34 @@ def gnn_assign(cost: np.ndarray, gate: float) -> list[tuple[int, int]]:
     list of tuple of int
         ``(row, column)`` pairs, sorted by row.
     """
-    cost = np.asarray(cost, dtype=float)
-    if cost.ndim != 2 or cost.size == 0:
+    n_rows = len(cost)
+    n_columns = len(cost[0]) if n_rows else 0
+    if n_rows == 0 or n_columns == 0:
         return []
+    if n_rows == 1 or n_columns == 1:
+        return _nearest_in_gate(cost, gate)
+    return _optimal_assignment(np.asarray(cost, dtype=float), gate)
+
+
+def _nearest_in_gate(
+    cost: np.ndarray | Sequence[Sequence[float]], gate: float
+) -> list[tuple[int, int]]:
+    """:func:`gnn_assign` of a one-row or one-column matrix: its in-gate entry of least cost,
+    the first of equal ones."""
+    best, k = math.inf, 0
+    for index, c in enumerate(c for row in cost for c in row):
+        if math.isfinite(c) and c <= gate and c < best:
+            best, k = c, index
+    if best == math.inf:
+        return []
+    return [(k, 0)] if len(cost[0]) == 1 else [(0, k)]
+
+
+def _optimal_assignment(cost: np.ndarray, gate: float) -> list[tuple[int, int]]:
+    """:func:`gnn_assign` by the Hungarian method. Out-of-gate entries get a finite cost larger
+    than any sum of in-gate costs, so the solver uses them only when it must (rectangular or
+    sparse problems) and they are dropped afterwards."""
     inside = np.isfinite(cost) & (cost <= gate)
-    if min(cost.shape) == 1:  # one radar or one camera track (most cycles): the nearest in gate
-        flat = np.where(inside, cost, np.inf).ravel()
-        k = int(np.argmin(flat))
-        if not np.isfinite(flat[k]):
-            return []
-        return [(k, 0)] if cost.shape[1] == 1 else [(0, k)]
     big = (gate + 1.0) * (min(cost.shape) + 1)
     rows, cols = linear_sum_assignment(np.where(inside, cost, big))
     return [(int(r), int(c)) for r, c in zip(rows, cols, strict=True) if inside[r, c]]
@@ -189,16 +201,7 @@ def fuse_pair(radar: Track, camera: Track, params: FusionParams) -> FusedObject:
     )
 
 
-def keep_unmatched_radar(track: Track, params: FusionParams) -> bool:
-    """Eq. (8): keep an unmatched radar track only inside ``0 < x_E < 20 m, -0.8 < y_E < 0.8 m``.
-
-    Outside that box it is taken for roadside clutter (trees, posts) and dropped.
-    """
-    (x_low, x_high), (y_low, y_high) = params.safety_long_m, params.safety_lat_m
-    return x_low < track.x_m < x_high and y_low < track.y_m < y_high
-
-
-def _single(track: Track) -> FusedObject:
+def single(track: Track) -> FusedObject:
     """A one-sensor track passed through the fusion unchanged."""
     ids = {"radar_id": track.track_id} if track.sensor == "radar" else {"camera_id": track.track_id}
     return FusedObject(
@@ -206,182 +209,51 @@ def _single(track: Track) -> FusedObject:
     )
 
 
-def fuse(
-    radar_tracks: Sequence[Track], camera_tracks: Sequence[Track], params: FusionParams
-) -> tuple[FusedObject, ...]:
-    """One decision-level fusion cycle of two synchronised sequences, Eq. (6)-(8).
+class FusionRule(Protocol):
+    """What turns one cycle's radar and camera tracks into fused objects and a target candidate
+    into the target: the paper's rule or the highway rule, chosen once per run."""
 
-    Matched pairs (GNN over ``D^2 <= G_0``) are fused by Eq. (7). A radar track with no match,
-    or whose best pair is out of the gate, is kept by Eq. (8) or dropped as clutter. Every
-    unmatched camera track is output as a camera-only object (the paper: "only the target data
-    from the camera will be outputted"). Order: fused pairs, then radar-only, then camera-only.
-    """
-    radar, camera = tuple(radar_tracks), tuple(camera_tracks)
-    cost = mahalanobis_sq(
-        np.array([[t.x_m, t.y_m] for t in radar]).reshape(-1, 2),
-        np.array([[t.x_m, t.y_m] for t in camera]).reshape(-1, 2),
-        params.covariance,
-    )
-    pairs = gnn_assign(cost, params.gate_threshold)
-    matched_radar = {i for i, _ in pairs}
-    matched_camera = {j for _, j in pairs}
-    fused = [fuse_pair(radar[i], camera[j], params) for i, j in pairs]
-    radar_only = [
-        _single(t)
-        for i, t in enumerate(radar)
-        if i not in matched_radar and keep_unmatched_radar(t, params)
-    ]
-    camera_only = [_single(t) for j, t in enumerate(camera) if j not in matched_camera]
-    return (*fused, *radar_only, *camera_only)
+    name: str
+    """``SensorSettings.fusion_rule`` value."""
+    params: FusionParams
+    """Eq. (6)-(8) and target-selection parameters."""
+    region_label: str
+    """What :meth:`unmatched_radar_region` is called in figures."""
 
+    def reset(self) -> None:
+        """Forget what the rule remembers between cycles."""
 
-def gate_cost(radar: Sequence[Track], camera: Sequence[Track], params: FusionParams) -> np.ndarray:
-    """``D^2`` of every radar/camera pair: Eq. (6) with the paper's ``S``, or, under the highway
-    rule, with ``S`` at each radar track's range and ``inf`` where the speeds differ by more
-    than the speed gate."""
-    if params.highway is None:
-        radar_xy = np.array([[t.x_m, t.y_m] for t in radar]).reshape(-1, 2)
-        camera_xy = np.array([[t.x_m, t.y_m] for t in camera]).reshape(-1, 2)
-        return mahalanobis_sq(radar_xy, camera_xy, params.covariance)
-    return np.array(_highway_costs(radar, camera, params), dtype=float).reshape(
-        len(radar), len(camera)
-    )
+    def preprocess_fields(
+        self, sensor: SensorName, settings: RadarSettings | CameraSettings
+    ) -> dict[str, float | bool]:
+        """``PreprocessParams`` fields this rule sets for one sensor's chain (weather-degraded
+        ``settings``); the others keep the paper's defaults."""
 
+    def fuse(
+        self,
+        radar: Sequence[Track],
+        camera: Sequence[Track],
+        t_s: float,
+        v_ego_mps: float,
+    ) -> tuple[FusedObject, ...]:
+        """One fusion cycle at the radar's time ``t_s``, the camera tracks already brought there:
+        fused pairs first, then radar-only, then camera-only objects."""
 
-def _highway_costs(
-    radar: Sequence[Track], camera: Sequence[Track], params: FusionParams
-) -> list[list[float]]:
-    """:func:`gate_cost` under the highway rule as rows of plain floats (a few tracks: numpy's
-    per-call overhead cost more than the arithmetic)."""
-    highway = params.highway
-    rows = []
-    for track in radar:
-        s_xx, s_yy = highway.variances(track.x_m, params.long_sigma_m, params.lat_sigma_m)
-        rows.append(
-            [
-                math.inf
-                if abs(track.vx_mps - c.vx_mps) > highway.speed_gate_mps
-                else _diagonal_mahalanobis_sq(track, c, s_xx, s_yy)
-                for c in camera
-            ]
-        )
-    return rows
+    def select(
+        self,
+        objects: Sequence[FusedObject],
+        candidate: FusedObject | None,
+        t_s: float,
+        v_ego_mps: float,
+    ) -> tuple[FusedObject | None, bool]:
+        """The object handed to the controller, given the nearest in-path one (``candidate``),
+        and whether it is a held prediction rather than a fresh measurement."""
 
+    def counts(self) -> dict[str, int]:
+        """Event counters of the rule for the metrics."""
 
-def _assign(costs: list[list[float]], n_columns: int, gate: float) -> list[tuple[int, int]]:
-    """:func:`gnn_assign` of a cost matrix given as rows, the one-row or one-column case (most
-    cycles) in plain floats: the in-gate entry of least cost, the first of equal ones, as
-    ``numpy.argmin`` takes it."""
-    if not costs or n_columns == 0:
-        return []
-    if len(costs) > 1 and n_columns > 1:
-        return gnn_assign(np.array(costs, dtype=float), gate)
-    flat = [c for row in costs for c in row]
-    best, k = math.inf, 0
-    for index, c in enumerate(flat):
-        if math.isfinite(c) and c <= gate and c < best:
-            best, k = c, index
-    if best == math.inf:
-        return []
-    return [(k, 0)] if n_columns == 1 else [(0, k)]
-
-
-def _diagonal_mahalanobis_sq(
-    a: Track | FusedObject, b: Track | FusedObject, s_xx: float, s_yy: float
-) -> float:
-    """Eq. (6) for one pair and a diagonal ``S = diag(s_xx, s_yy)`` (the highway rule's), in
-    plain floats: the very products :func:`mahalanobis_sq` forms (the inverse of a diagonal is
-    its reciprocals), without numpy's overhead on a 2-vector."""
-    dx, dy = a.x_m - b.x_m, a.y_m - b.y_m
-    return dx * (1.0 / s_xx) * dx + dy * (1.0 / s_yy) * dy
-
-
-def _duplicates(track: Track, kept: Sequence[FusedObject], params: FusionParams) -> bool:
-    """Highway rule: a camera track near an object already output, at its speed, is that object.
-
-    Near a fused object: inside its Eq. (6) gate. Near a radar-only object (a radar track no
-    camera track matched): within ``HighwayParams.duplicate_sigmas`` of the gate's standard
-    deviations on each axis, the radar's range winning (the camera track is dropped).
-    """
-    highway = params.highway
-    for obj in kept:
-        if abs(obj.vx_mps - track.vx_mps) > highway.speed_gate_mps:
-            continue
-        s_xx, s_yy = highway.variances(obj.x_m, params.long_sigma_m, params.lat_sigma_m)
-        if obj.source != "radar":
-            # The camera already has a partner here: a second camera track outside the gate is
-            # the camera telling two bodies apart.
-            if _diagonal_mahalanobis_sq(obj, track, s_xx, s_yy) <= params.gate_threshold:
-                return True
-            continue
-        # The 99 % gate of Eq. (6) decides whether to *fuse* two readings; a true pair it
-        # rejects leaves an unmatched radar track and an unmatched camera track of one car.
-        # Output apart, the camera's (its range error is 5 % and correlated over 2 s) is a
-        # second car a few metres nearer, in path: a phantom target. No second body can stand
-        # that close to the radar's, at its lateral position and speed, without the radar
-        # tracking it too (and that track would have taken the camera's as its pair).
-        dx_max, dy_max = (highway.duplicate_sigmas * math.sqrt(v) for v in (s_xx, s_yy))
-        if abs(obj.x_m - track.x_m) <= dx_max and abs(obj.y_m - track.y_m) <= dy_max:
-            return True
-    return False
-
-
-def fuse_highway(
-    radar_tracks: Sequence[Track],
-    camera_tracks: Sequence[Track],
-    params: FusionParams,
-    evidence: dict | None = None,
-) -> tuple[FusedObject, ...]:
-    """One fusion cycle under the highway rule (:mod:`acc_sumo.sensors.highway`).
-
-    Pairs gated at range and by speed (:func:`gate_cost`) and fused by Eq. (7). An unmatched
-    radar track is kept when its ``evidence`` (:class:`RadarConfirmation`) confirms it and its
-    filtered lateral position is inside the corridor; it is output at that lateral position.
-    An unmatched camera track is output unless it duplicates a kept object (:func:`_duplicates`).
-    Order: fused pairs, radar-only, camera-only.
-    """
-    radar, camera = tuple(radar_tracks), tuple(camera_tracks)
-    evidence = evidence or {}
-    costs = _highway_costs(radar, camera, params)
-    pairs = _assign(costs, len(camera), params.gate_threshold)
-    matched_radar = {i for i, _ in pairs}
-    matched_camera = {j for _, j in pairs}
-    kept = [fuse_pair(radar[i], camera[j], params) for i, j in pairs]
-    for i, track in enumerate(radar):
-        known = evidence.get(track.track_id)
-        if i in matched_radar or known is None or not known.confirmed:
-            continue
-        if abs(known.y_m) < params.corridor_half_width_m:
-            kept.append(replace(_single(track), y_m=known.y_m))
-    camera_only = [
-        _single(t)
-        for j, t in enumerate(camera)
-        if j not in matched_camera and not _duplicates(t, kept, params)
-    ]
-    return (*kept, *camera_only)
-
-
-def pair_by_time(
-    radar_times: Sequence[float], camera_times: Sequence[float], max_skew: float
-) -> list[int | None]:
-    """Nearest-timestamp pairing of the radar and camera streams (the paper's ROS synchronisation).
-
-    For each radar cycle, the index of the camera cycle with the nearest timestamp, if it lies
-    within ``max_skew``; ``None`` otherwise (that radar cycle has no synchronous camera
-    sequence). The radar is the reference stream since it runs fastest and supplies ``x`` and
-    ``vx``. Unlike ROS ApproximateTime, a camera cycle may serve several radar cycles, so that
-    every radar cycle is fused when the camera is slower. Ties go to the later camera cycle.
-    """
-    camera = np.asarray(camera_times, dtype=float)
-    pairs: list[int | None] = []
-    for t in radar_times:
-        if camera.size == 0:
-            pairs.append(None)
-            continue
-        skew = np.abs(camera - t)
-        best = int(np.flatnonzero(skew == skew.min())[-1])
-        pairs.append(best if skew[best] <= max_skew else None)
-    return pairs
+    def unmatched_radar_region(self) -> tuple[tuple[float, float] | None, tuple[float, float]]:
+        """``(x range or None: any range, y range)`` where an unmatched radar track is kept."""
 
 
 @dataclass(frozen=True)
@@ -405,39 +277,36 @@ class DecisionFusion:
       ``max_age_s`` ago is discarded (the sensor fell silent).
     * The radar is the reference: fusion runs when a new radar sequence arrives, at its time
       ``t_ref`` (the time of its tracks). A camera sequence within ``max_sync_skew_s`` of
-      ``t_ref`` is used as it is (:func:`pair_by_time`); one further away but within
-      ``max_age_s`` is first extrapolated to ``t_ref`` with each track's ``vx``
-      (``x += vx (t_ref - t)``, ``y`` held); an older one is not used (radar alone, Eq. 8).
+      ``t_ref`` is used as it is; one further away but within ``max_age_s`` is first
+      extrapolated to ``t_ref`` with each track's ``vx`` (``x += vx (t_ref - t)``, ``y``
+      held); an older one is not used (radar alone).
     * With no radar sequence held, the camera becomes the reference and its tracks are output
       alone ("only the camera target is output").
     * When nothing new arrives, the previous objects and target are returned unchanged.
 
     Target: the nearest fused object ahead (``x > 0``) in the corridor ``|y| <
-    corridor_half_width_m``. Its acceleration ``a_f`` is the first-order filtered derivative
-    of its absolute speed ``v_ego + vx`` over ``t_ref``, reset to 0 whenever the target's
-    :attr:`FusedObject.key` changes (a new target, or a camera-only target gaining a radar
-    track) or the target is lost.
-
-    Under the highway rule the radar sequences also feed a :class:`RadarConfirmation`, whose
-    evidence :func:`fuse_highway` uses, and the in-path object passes a :class:`TargetGuard`
-    before it becomes the target; a held prediction leaves ``a_f`` as it was.
+    corridor_half_width_m``, as the rule's :meth:`FusionRule.select` hands it over. Its
+    acceleration ``a_f`` is the first-order filtered derivative of its absolute speed ``v_ego +
+    vx`` over ``t_ref``, reset to 0 whenever the target's :attr:`FusedObject.key` changes (a new
+    target, or a camera-only target gaining a radar track) or the target is lost; a held
+    prediction leaves ``a_f`` as it was.
     """
 
-    def __init__(self, params: FusionParams | None = None) -> None:
-        self.params = params if params is not None else FusionParams()
+    def __init__(self, rule: FusionRule) -> None:
+        self.rule = rule
+        self.params = rule.params
         self.reset()
 
     def reset(self) -> None:
-        """Forget the held sequences, the objects and the acceleration estimate."""
+        """Forget the held sequences, the objects, the acceleration estimate and the rule's
+        memory."""
         self._held: dict[SensorName, _Held] = {}
         self._fused_at: tuple[SensorName, float] | None = None
         self.objects: tuple[FusedObject, ...] = ()  # the last fusion cycle's output, for logging
         self.target: Target | None = None  # the last fusion cycle's target
         self._last: tuple[str, float, float] | None = None  # key, t_ref, v_lead
         self._a_lead_mps2 = 0.0
-        highway = self.params.highway
-        self.confirmation = RadarConfirmation(highway) if highway is not None else None
-        self.guard = TargetGuard(highway) if highway is not None else None
+        self.rule.reset()
 
     def update(
         self,
@@ -473,30 +342,24 @@ class DecisionFusion:
             for obj in self.objects
             if obj.x_m > 0.0 and abs(obj.y_m) < self.params.corridor_half_width_m
         ]
-        candidate, held = min(in_path, key=lambda o: o.x_m, default=None), False
-        if self.guard is not None:
-            candidate, held = self.guard.check(self.objects, candidate, t_ref, v_ego_mps)
+        candidate = min(in_path, key=lambda o: o.x_m, default=None)
+        candidate, held = self.rule.select(self.objects, candidate, t_ref, v_ego_mps)
         self._select(candidate, t_ref, v_ego_mps, t_s, held)
         return self.target
 
     def _fuse(self, reference: SensorName, t_ref: float, v_ego_mps: float) -> tuple:
-        """The fused objects of the cycle at ``t_ref`` under the configured rule."""
-        if self.params.highway is None:
-            if reference == "radar":
-                return fuse(self._held["radar"].tracks, self._camera_at(t_ref), self.params)
-            return fuse((), self._held["camera"].tracks, self.params)
+        """The fused objects of the cycle at ``t_ref``: the rule's, or the camera's alone."""
         if reference == "camera":
-            return fuse_highway((), self._held["camera"].tracks, self.params)
+            return tuple(single(track) for track in self._held["camera"].tracks)
         radar = self._held["radar"].tracks
-        evidence = self.confirmation.update(t_ref, radar, v_ego_mps)
-        return fuse_highway(radar, self._camera_at(t_ref), self.params, evidence)
+        return self.rule.fuse(radar, self._camera_at(t_ref), t_ref, v_ego_mps)
 
     def _camera_at(self, t_ref: float) -> tuple[Track, ...]:
         """The held camera tracks brought to the radar time ``t_ref`` by the time rule."""
         held = self._held.get("camera")
         if held is None or not held.tracks:
             return ()
-        if abs(held.data_s - t_ref) <= self.params.max_sync_skew_s:  # pair_by_time of one
+        if abs(held.data_s - t_ref) <= self.params.max_sync_skew_s:
             return held.tracks
         if abs(t_ref - held.data_s) > self.params.max_age_s:
             return ()

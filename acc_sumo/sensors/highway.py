@@ -1,44 +1,31 @@
 """The highway fusion rule, the default (``SensorSettings.fusion_rule = "highway"``).
 
-The paper's Section 3 was written for a 250 kg platform at a few m/s with 30 m gates. Its
-Eq. (8) drops every unmatched radar target beyond 20 m, and its fixed limits (0.7 m between
-cycles, a 1 m / 0.7 m Eq. (6) covariance) are far below what a camera's 5 % range error or a
-radar's +-0.5 deg azimuth error does at 60-170 m. On the highway that rule made a stopped car
-the target at 15-20 m and, with the two defects below, braked for roadside poles. The highway
-rule keeps the paper's blocks (validity runs, mean filter, Eq. 5 bridging, Eq. 6 matching by
-Global Nearest Neighbour, Eq. 7 weights) and changes what follows, one line each:
+The paper's Sec. 3 was written for a low-speed platform with 30 m gates; its fixed limits and
+its Eq. (8) box do not survive highway speeds and ranges (see docs/decisions.md, "The highway
+fusion rule"). This rule keeps the paper's blocks (validity runs, mean filter, Eq. 5 bridging,
+Eq. 6 matching by Global Nearest Neighbour, Eq. 7 weights) and changes what follows:
 
-1. *Limits at range* (``preprocess.py``): every validity and re-association limit is at least
-   ``STEP_NOISE_MULTIPLE`` = 4 standard deviations of the sensor's own cycle-to-cycle noise at
-   the sample's range (:func:`radar_step_noise`, :func:`camera_step_noise`), so a car at
-   60-80 m validates in the camera while closing at 30 m/s, and at 150 m in the radar. A
-   bridged track's speed limits also grow with its bridged time by 4 sigma of the Eq. (5)
-   acceleration's error (:func:`slope_sigma`): its prediction carries that error, and without
-   the margin a noisy slope made a lead's own returning detections fail, so its track coasted
-   away from them (``preprocess.py``, "bridged-speed margin").
-2. *No lateral extrapolation of radar tracks* (``preprocess.py``): Eq. (5) holds the radar's
-   ``y`` while bridging; its lateral slope over 5 samples is its wander. The camera's lateral
-   position is precise (0.1 m), so its chain keeps the slope (a cut-in is seen 0.13 s sooner).
-3. *Gate at range and by speed* (``fusion.py``): the Eq. (6) covariance grows with the
-   camera's range noise and the radar's azimuth noise at the radar track's range
-   (:meth:`HighwayParams.covariance`), and a pair whose speeds differ by more than
-   ``speed_gate_mps`` is never matched: a stationary pole is not a moving car.
-4. *Radar-only tracks* (:class:`RadarConfirmation`): a radar track that no camera track
-   matches is kept at any range the radar covers when it is *confirmed* and inside the ego's
-   corridor by its filtered lateral position. A track is confirmed when it is *movable* (seen
-   moving, as the ESR's "was moving" flag: a lead that brakes to a stop stays a target) or, if
-   it never moved, when its filtered lateral position stayed inside
-   ``stationary_half_width_m`` for ``stationary_confirm_cycles`` radar cycles. Roadside poles
-   3 m off the ego's centre never pass; a car standing in the lane does, at 120-170 m.
-5. *Camera duplicates* (``fusion.py``): a camera-only track that lies in the gate of an object
-   already output is the same object (a validity run restarted on it) and is not output again.
-   Next to a radar-only object (a pair the Eq. 6 gate split) the test is looser, each axis
-   within ``duplicate_sigmas`` of the gate's deviation, and the radar's range wins: a camera
-   reading the lead 3 sigma short for 1.5 s was a second, nearer car to the guard.
+1. *Limits at range* (:meth:`HighwayRule.preprocess_fields`): every validity and
+   re-association limit of the preprocessing is at least ``STEP_NOISE_MULTIPLE`` standard
+   deviations of the sensor's own cycle-to-cycle noise at the sample's range
+   (:func:`radar_step_noise`, :func:`camera_step_noise`); a bridged track's speed limits also
+   grow with its bridged time by that many deviations of the Eq. (5) acceleration's error
+   (:func:`slope_sigma`).
+2. *No lateral extrapolation of radar tracks*: Eq. (5) holds the radar's ``y`` while bridging
+   (its lateral slope over 5 samples is its wander); the camera's chain keeps the slope.
+3. *Gate at range and by speed* (:meth:`HighwayRule.gate_costs`): the Eq. (6) covariance grows
+   with the camera's range noise and the radar's azimuth noise at the radar track's range, and
+   a pair whose speeds differ by more than ``speed_gate_mps`` is never matched.
+4. *Radar-only tracks* (:class:`RadarConfirmation`): an unmatched radar track is kept at any
+   range when it is *confirmed* (seen moving, as the ESR's "was moving" flag, or standing
+   inside ``stationary_half_width_m`` for ``stationary_confirm_cycles`` cycles) and inside the
+   ego's corridor by its filtered lateral position.
+5. *Camera duplicates* (:meth:`HighwayRule.fuse`): a camera-only track in the gate of an object
+   already output is that object; next to a radar-only object each axis within
+   ``duplicate_sigmas`` of the gate's deviation suffices, and the radar's range wins.
 6. *Plausibility guard* (:class:`TargetGuard`): a target whose gap or speed jumps by more than
-   physics allows in one cycle, or a switch to an object that was not output, consistent, in
-   the previous cycles, is not handed to the controller as a fresh measurement: the previous
-   target's prediction is, for at most ``hold_s``; a jump that persists is then accepted.
+   physics allows, or a switch to an object not output consistently before, is replaced by the
+   previous target's prediction for at most ``hold_s``; a jump that persists is then accepted.
 """
 
 from __future__ import annotations
@@ -47,14 +34,21 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
-import numpy as np
-
-from acc_sumo.sensors.settings import CameraSettings, RadarSettings
-from acc_sumo.sensors.types import FusedObject, Track
+from acc_sumo.checks import require, require_non_negative, require_positive
+from acc_sumo.sensors.fusion import FusionParams, fuse_pair, gnn_assign, single
+from acc_sumo.sensors.settings import (
+    CameraSettings,
+    RadarSettings,
+    SensorSettings,
+    camera_for_weather,
+    radar_for_weather,
+)
+from acc_sumo.sensors.types import FusedObject, SensorName, Track
 
 __all__ = [
     "STEP_NOISE_MULTIPLE",
     "HighwayParams",
+    "HighwayRule",
     "RadarConfirmation",
     "TargetGuard",
     "camera_step_noise",
@@ -148,20 +142,15 @@ class HighwayParams:
     radar_lat_sigma_m: float
     """Lateral error of the radar at zero range (m): its lateral wander."""
     speed_gate_mps: float = 6.0
-    """Largest difference of radar and camera relative speeds of one matched pair (m/s).
-    The camera's speed error is 0.5 m/s (1 sigma) and lags the radar's by its longer latency:
-    while the ego brakes at 9 m/s^2 after the Fig. 7 cut-in the two differed by 3.4 m/s. A
-    roadside pole closes at the ego's speed, 20-30 m/s faster than the car ahead whose camera
-    track it was paired with in the phantom braking of issue 10."""
+    """Largest difference of radar and camera relative speeds of one matched pair (m/s): above
+    the camera's lagging speed error while the ego brakes hard, far below the 20-30 m/s by which
+    a roadside pole closes faster than the car ahead (see docs/decisions.md, "Highway rule:
+    speed gate")."""
     duplicate_sigmas: float = STEP_NOISE_MULTIPLE
     """A camera-only track within this many of the Eq. (6) gate's standard deviations of a
-    radar-only object on both axes (``sqrt`` of :meth:`covariance`'s diagonal at the radar's
-    range), and inside ``speed_gate_mps``, is that object (-). The gate's 99 % (``G_0 = 9.21``,
-    3.0 sigma on one axis) is for fusing; here a true duplicate missed becomes a phantom car.
-    Steady following, seed 2, 566.3-567.8 s: the camera read the lead at 29 m 5.3-5.9 m short
-    (3.0-3.3 sigma) for 1.5 s, ``D^2`` 9.5-13.4; 4 sigma: a true duplicate escapes once in
-    16 000 cycles per axis. A car centred in the next lane (3.5 m) stays outside it up to 120 m
-    (default sensors), beyond the camera's 80 m."""
+    radar-only object on both axes (at the radar's range), and inside ``speed_gate_mps``, is
+    that object (-). Wider than the 99 % fusing gate because a true duplicate missed becomes a
+    phantom car (see docs/decisions.md, "Highway rule: camera duplicates")."""
     movable_speed_mps: float = 3.0
     """A radar track whose absolute speed ``|v_ego + vx|`` reached this for
     ``movable_cycles`` cycles is movable (the ESR's "was moving"). 3 m/s is 25 sigma of the
@@ -170,23 +159,17 @@ class HighwayParams:
     """Consecutive measured cycles above ``movable_speed_mps`` that make a track movable."""
     stationary_half_width_m: float = 1.0
     """A track that never moved is confirmed when its filtered lateral position stays within
-    this of the ego's centre (m). The poles stand 3 m off, a car in the lane is centred.
-    Measured with this code on a pole-lined road (6 x 10 min at 22-33 m/s) and in 40
-    approaches to a stopped car from 22 m/s: 1.0 m gives no false target in the hour and a
-    first detection at 120 m or more in 95 % of the approaches (median 154 m, worst 116 m);
-    1.2 m gives 2 false targets in the hour (97 %), 0.8 m none but 88 % (worst 90 m)."""
+    this of the ego's centre (m): the poles stand 3 m off, a car in the lane is centred (see
+    docs/decisions.md, "Highway rule: stationary confirmation")."""
     stationary_confirm_cycles: int = 10
     """Consecutive radar cycles (0.5 s) the filtered lateral position of a never-moving track
     must stay within ``stationary_half_width_m``: the radar's azimuth error is correlated over
-    0.5 s, so one brief excursion of a pole's track is not enough (6 cycles: 3 false targets
-    in the hour, all 40 approaches detected by 120 m)."""
+    0.5 s, so one brief excursion of a pole's track is not enough (see docs/decisions.md,
+    "Highway rule: stationary confirmation")."""
     lateral_process_m2ps: float = 1.0
-    """Random-walk intensity of the lateral filter (m^2/s). It lets the filter follow a lane
-    change (3.5 m in 2-4 s) within a few cycles, and still weighs each reading by the radar's
-    lateral variance at its range. Measured as for ``stationary_half_width_m``: 0.2-1.0 give the
-    same result (no false target, 95 % detected by 120 m, the worst at 113-116 m); 0.01-0.05
-    stick to an early, wandered estimate of a car (93 %, worst 103-109 m); no filter (the
-    track's 5-sample mean, the paper's) gives 1 false target in the hour and 93 %."""
+    """Random-walk intensity of the lateral filter (m^2/s): it follows a lane change (3.5 m in
+    2-4 s) within a few cycles and still weighs each reading by the radar's lateral variance at
+    its range (see docs/decisions.md, "Highway rule: lateral filter")."""
     gap_jump_m: float = 1.0
     """Guard: a gap that differs from the previous target's prediction by more than
     ``gap_jump_m + gap_jump_fraction * gap`` is implausible (m). The fused gap's noise between
@@ -205,17 +188,19 @@ class HighwayParams:
     cut-out); otherwise it waits, as an implausible jump does."""
     hold_s: float = 0.15
     """Guard: longest time the previous target's prediction replaces implausible or missing
-    measurements (s): 3 radar cycles. The phantom targets of issue 10 lasted one cycle; a
-    real change (a cut-in) is accepted after 0.15 s at the latest."""
+    measurements (s): 3 radar cycles, longer than a one-cycle phantom, short enough that a real
+    change (a cut-in) is accepted after 0.15 s at the latest."""
 
     def __post_init__(self) -> None:
-        floats = [getattr(self, name) for name in self.__dataclass_fields__]
-        if not all(isinstance(v, int | float) and math.isfinite(v) for v in floats):
-            raise ValueError(f"highway parameters must be finite numbers: {self}")
-        if min(floats) < 0.0 or self.speed_gate_mps <= 0.0:
-            raise ValueError(f"highway parameters must be >= 0 (the speed gate > 0): {self}")
-        if self.movable_cycles < 1 or self.stationary_confirm_cycles < 1:
-            raise ValueError(f"confirmation cycle counts must be >= 1: {self}")
+        names = tuple(self.__dataclass_fields__)
+        for name in names:
+            value = getattr(self, name)
+            finite = isinstance(value, int | float) and math.isfinite(value)
+            require(finite, self, name, "a finite number")
+        require_non_negative(self, *names)
+        require_positive(self, "speed_gate_mps")
+        require(self.movable_cycles >= 1, self, "movable_cycles", ">= 1")
+        require(self.stationary_confirm_cycles >= 1, self, "stationary_confirm_cycles", ">= 1")
 
     @classmethod
     def from_sensors(cls, radar: RadarSettings, camera: CameraSettings, **choices) -> HighwayParams:
@@ -227,13 +212,10 @@ class HighwayParams:
             **choices,
         )
 
-    def covariance(self, x_m: float, long_sigma_m: float, lat_sigma_m: float) -> np.ndarray:
-        """``S`` of Eq. (6) at range ``x_m``: the paper's constant sigmas plus the camera's range
-        noise and the radar's azimuth noise there (added in quadrature)."""
-        return np.diag(self.variances(x_m, long_sigma_m, lat_sigma_m))
-
     def variances(self, x_m: float, long_sigma_m: float, lat_sigma_m: float) -> tuple[float, float]:
-        """The diagonal of :meth:`covariance` as plain floats ``(S_xx, S_yy)`` (m^2)."""
+        """The diagonal ``(S_xx, S_yy)`` of the Eq. (6) covariance at range ``x_m`` (m^2): the
+        paper's constant sigmas plus the camera's range noise and the radar's azimuth noise
+        there, added in quadrature."""
         long_sq = long_sigma_m**2 + (self.camera_long_sigma_per_m * x_m) ** 2
         lat_sq = lat_sigma_m**2 + (self.radar_lat_sigma_per_m * x_m) ** 2
         return long_sq, lat_sq
@@ -418,3 +400,143 @@ class TargetGuard:
         accepted, state = self._accepted
         x_m = state.x_m + (state.v_mps - v_ego) * (t_s - state.t_s)
         return replace(accepted, x_m=x_m, vx_mps=state.v_mps - v_ego, t_s=t_s)
+
+
+def _diagonal_mahalanobis_sq(
+    a: Track | FusedObject, b: Track | FusedObject, s_xx: float, s_yy: float
+) -> float:
+    """Eq. (6) for one pair and a diagonal ``S = diag(s_xx, s_yy)``, in plain floats: the very
+    products :func:`~acc_sumo.sensors.fusion.mahalanobis_sq` forms (the inverse of a diagonal
+    is its reciprocals), without numpy's overhead on a 2-vector."""
+    dx, dy = a.x_m - b.x_m, a.y_m - b.y_m
+    return dx * (1.0 / s_xx) * dx + dy * (1.0 / s_yy) * dy
+
+
+class HighwayRule:
+    """The highway rule (module docstring; honours :class:`~acc_sumo.sensors.fusion.FusionRule`):
+    its radar confirmation and target guard are its memory between cycles."""
+
+    name = "highway"
+    region_label = "highway rule corridor"
+
+    def __init__(self, params: FusionParams, highway: HighwayParams) -> None:
+        self.params, self.highway = params, highway
+        self.confirmation = RadarConfirmation(highway)
+        self.guard = TargetGuard(highway)
+
+    @classmethod
+    def for_sensors(cls, settings: SensorSettings, params: FusionParams) -> HighwayRule:
+        """The rule of a run with ``settings``: its noise figures are the weather-degraded
+        sensors'."""
+        radar, camera = radar_for_weather(settings), camera_for_weather(settings)
+        return cls(params, HighwayParams.from_sensors(radar, camera))
+
+    def reset(self) -> None:
+        """Forget every radar track's evidence and the guard's history."""
+        self.confirmation.reset()
+        self.guard.reset()
+
+    def preprocess_fields(
+        self, sensor: SensorName, settings: RadarSettings | CameraSettings
+    ) -> dict[str, float | bool]:
+        """Points 1-2: limits at range from the sensor's noise; the radar's ``y`` held."""
+        noise = radar_step_noise(settings) if sensor == "radar" else camera_step_noise(settings)
+        return {
+            "lateral_rate": sensor != "radar",  # a radar's lateral slope is its wander
+            "step_noise_multiple": STEP_NOISE_MULTIPLE,
+            **noise,
+        }
+
+    def gate_costs(self, radar: Sequence[Track], camera: Sequence[Track]) -> list[list[float]]:
+        """Point 3: ``D^2`` of every radar/camera pair as rows of plain floats, with ``S`` at
+        each radar track's range and ``inf`` where the speeds differ by more than the speed gate
+        (a few tracks: numpy's per-call overhead cost more than the arithmetic)."""
+        highway, params = self.highway, self.params
+        rows = []
+        for track in radar:
+            s_xx, s_yy = highway.variances(track.x_m, params.long_sigma_m, params.lat_sigma_m)
+            rows.append(
+                [
+                    math.inf
+                    if abs(track.vx_mps - c.vx_mps) > highway.speed_gate_mps
+                    else _diagonal_mahalanobis_sq(track, c, s_xx, s_yy)
+                    for c in camera
+                ]
+            )
+        return rows
+
+    def fuse(
+        self,
+        radar: Sequence[Track],
+        camera: Sequence[Track],
+        t_s: float,
+        v_ego_mps: float,
+    ) -> tuple[FusedObject, ...]:
+        """One fusion cycle: pairs gated at range and by speed, fused by Eq. (7); an unmatched
+        radar track kept when its evidence (:class:`RadarConfirmation`, updated here) confirms
+        it and its filtered lateral position, at which it is output, is inside the corridor;
+        an unmatched camera track output unless it duplicates a kept object. Order: fused
+        pairs, radar-only, camera-only."""
+        radar, camera = tuple(radar), tuple(camera)
+        evidence = self.confirmation.update(t_s, radar, v_ego_mps)
+        pairs = gnn_assign(self.gate_costs(radar, camera), self.params.gate_threshold)
+        matched_radar = {i for i, _ in pairs}
+        matched_camera = {j for _, j in pairs}
+        kept = [fuse_pair(radar[i], camera[j], self.params) for i, j in pairs]
+        for i, track in enumerate(radar):
+            known = evidence.get(track.track_id)
+            if i in matched_radar or known is None or not known.confirmed:
+                continue
+            if abs(known.y_m) < self.params.corridor_half_width_m:
+                kept.append(replace(single(track), y_m=known.y_m))
+        camera_only = [
+            single(t)
+            for j, t in enumerate(camera)
+            if j not in matched_camera and not self._duplicates(t, kept)
+        ]
+        return (*kept, *camera_only)
+
+    def _duplicates(self, track: Track, kept: Sequence[FusedObject]) -> bool:
+        """Point 5: a camera track near an object already output, at its speed, is that object.
+
+        Near a fused object: inside its Eq. (6) gate. Near a radar-only object (a radar track no
+        camera track matched): within ``duplicate_sigmas`` of the gate's standard deviations on
+        each axis, the radar's range winning (the camera track is dropped).
+        """
+        highway, params = self.highway, self.params
+        for obj in kept:
+            if abs(obj.vx_mps - track.vx_mps) > highway.speed_gate_mps:
+                continue
+            s_xx, s_yy = highway.variances(obj.x_m, params.long_sigma_m, params.lat_sigma_m)
+            if obj.source != "radar":
+                # The camera already has a partner here: a second camera track outside the gate
+                # is the camera telling two bodies apart.
+                if _diagonal_mahalanobis_sq(obj, track, s_xx, s_yy) <= params.gate_threshold:
+                    return True
+                continue
+            # A true pair the 99 % gate rejected: no second body can stand that close to the
+            # radar's, at its lateral position and speed, without the radar tracking it too.
+            dx_max, dy_max = (highway.duplicate_sigmas * math.sqrt(v) for v in (s_xx, s_yy))
+            if abs(obj.x_m - track.x_m) <= dx_max and abs(obj.y_m - track.y_m) <= dy_max:
+                return True
+        return False
+
+    def select(
+        self,
+        objects: Sequence[FusedObject],
+        candidate: FusedObject | None,
+        t_s: float,
+        v_ego_mps: float,
+    ) -> tuple[FusedObject | None, bool]:
+        """Point 6: the candidate as the plausibility guard hands it over."""
+        return self.guard.check(objects, candidate, t_s, v_ego_mps)
+
+    def counts(self) -> dict[str, int]:
+        """``target_implausible``: fusion cycles whose target the guard replaced by the previous
+        target's prediction."""
+        return {"target_implausible": self.guard.held}
+
+    def unmatched_radar_region(self) -> tuple[tuple[float, float] | None, tuple[float, float]]:
+        """Any range the radar covers, inside the corridor."""
+        half = self.params.corridor_half_width_m
+        return None, (-half, half)

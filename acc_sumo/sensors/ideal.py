@@ -14,7 +14,7 @@ from acc_sumo.signals import HostState, Target, TrafficTruth, VehicleTruth
 
 @dataclass(frozen=True)
 class InPathParams:
-    """Which vehicle is "the target" (SPEC section 1: "target in path")."""
+    """Which vehicle is "the target" (the paper's "target in path", Fig. 1)."""
 
     ego_width_m: float
     """Width of the ego body, the path corridor."""
@@ -29,7 +29,8 @@ def in_path_vehicle(truth: TrafficTruth, params: InPathParams) -> VehicleTruth |
     (``gap_m > -length``; a negative gap is an overlap, i.e. a collision), within range, and
     the lateral extents overlap
     (``|lateral| < (w_ego + w_target) / 2``): exactly the vehicles the ego could hit. A cut-in
-    becomes the target when its body starts to cross into the ego's corridor.
+    becomes the target when its body starts to cross into the ego's corridor
+    (docs/decisions.md, "In path: the body overlaps the ego's corridor").
     """
     best: VehicleTruth | None = None
     for vehicle in (*truth.vehicles, *truth.pedestrians):

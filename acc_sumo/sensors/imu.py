@@ -4,7 +4,7 @@ The paper's vehicle measures its own state with an IMU (its description of the A
 Fig. 1: "The states of the host vehicle are measured by the inertial measurement unit (IMU)";
 the IMU's signals reach the controller over ROS in the experiment), and
 its Table 3 jerk is computed from that measured acceleration. The paper gives no figure of the
-IMU (SPEC section 11: sensor noise figures are open); :class:`ImuSettings` documents each choice.
+IMU; :class:`ImuSettings` documents each choice.
 
 Signal chain of :class:`Imu`, per sample (every ``sample_period_s``)::
 
@@ -14,17 +14,8 @@ and the controller reads the last filtered sample at each control step (sample-a
 :class:`IdealImu` returns the plant's acceleration unchanged (``--sensors ideal``, the paper's
 Fig. 7 and Fig. 8 simulations). :func:`make_imu` picks one for a run.
 
-Measured jerk against the paper's (issue 14, 2026-12-15; Table 3 scenario, fusion sensing, seeds
-1-10, mean and range over seeds; the MPC's relaxation coefficients were being recalibrated at
-the time, so indicative): from the IMU, max jerk 6.3 (5.7-6.8) constant MPC / 3.0 (2.5-3.3)
-dynamic MPC, mean jerk 1.17 / 0.70 m/s^3, against the paper's 10.12 / 6.78 and 1.10 / 0.62;
-from the plant's true acceleration, max 6.8 / 3.9, mean 1.18 / 0.67. The low-pass removes the
-one-step peaks of the true jerk (the measured max is lower), and the noise adds to the mean where
-the motion is smooth (LQR: 0.42 measured against 0.29 true). The orderings hold in every seed
-for the measured numbers (10/10; 9/10 for the true max jerk). The paper's measured peaks are
-about twice ours, so its vehicle's acceleration signal is rougher than this model (a 10 Hz
-sample-and-hold, ``sample_period_s = 0.1``, gives peaks of about 7 m/s^3); the settings are not
-tuned to the paper's numbers.
+The settings are not tuned to the paper's Table 3 jerk (see docs/decisions.md, "IMU model
+and the Table 3 jerk").
 """
 
 from __future__ import annotations
@@ -126,11 +117,6 @@ class Imu:
         self.seed = seed
         self._gain = settings.filter_gain  # once, not per sample
         self.reset()
-
-    @property
-    def bias_mps2(self) -> float:
-        """This run's bias (m/s^2)."""
-        return self._bias
 
     def reset(self) -> None:
         """Restart the random stream, draw the run's bias, forget the samples and the filter."""

@@ -3,7 +3,7 @@
 Real radar and camera outputs are the sensors' own tracker outputs: their error against the
 truth is mostly slow (a range bias, a wandering reflection point) and changes little from one
 cycle to the next. White noise of the datasheet size would make every target jump by more than
-the paper's 0.7 m / 0.3 m/s validity limits (SPEC section 9) in most cycles, which no real
+the paper's 0.7 m / 0.3 m/s validity limits (Sec. 3) in most cycles, which no real
 sensor does. Each error is therefore ``e_k = phi e_(k-1) + sqrt(1 - phi^2) n_k`` with
 ``phi = exp(-dt / tau)``: unit stationary variance, scaled by the datasheet sigma.
 """

@@ -4,27 +4,26 @@ Each sensor samples the SUMO truth on its own clock (its period) and delivers ev
 its latency; a lost frame is delivered as "nothing" at the time it was due, so the
 preprocessing chain sees one call per sensor cycle (its Eq. (5) bridging works per cycle).
 At each control step the fusion combines the newest output of both chains and selects the
-target (SPEC section 9). ``SensorSettings.fusion_rule`` chooses the paper's Section 3 exactly or
-the default highway rule (:mod:`acc_sumo.sensors.highway`); the sensor models are the same.
+target (paper Sec. 3). ``SensorSettings.fusion_rule`` picks the fusion rule once, at
+construction (:data:`FUSION_RULE_FACTORIES`): the paper's Sec. 3 exactly
+(:mod:`acc_sumo.sensors.fusion_paper`) or the default highway rule
+(:mod:`acc_sumo.sensors.highway`); the sensor models are the same.
 """
 
 from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from acc_sumo.sensors.camera import CameraModel
 from acc_sumo.sensors.clutter import roadside_clutter
-from acc_sumo.sensors.fusion import DecisionFusion, FusionParams
-from acc_sumo.sensors.highway import (
-    STEP_NOISE_MULTIPLE,
-    HighwayParams,
-    camera_step_noise,
-    radar_step_noise,
-)
+from acc_sumo.sensors.fusion import DecisionFusion, FusionParams, FusionRule
+from acc_sumo.sensors.fusion_paper import PaperRule
+from acc_sumo.sensors.highway import HighwayRule
 from acc_sumo.sensors.preprocess import PreprocessParams, TrackPreprocessor
 from acc_sumo.sensors.radar import RadarModel
 from acc_sumo.sensors.settings import SensorSettings, camera_for_weather, radar_for_weather
@@ -33,6 +32,18 @@ from acc_sumo.signals import HostState, Target, TrafficTruth, VehicleTruth
 
 MATCH_RADIUS_M = 3.0
 """A sensor's estimate counts as "of the reference object" within this distance (logging only)."""
+FUSION_RULE_FACTORIES: dict[str, Callable[[SensorSettings, FusionParams], FusionRule]] = {
+    "highway": HighwayRule.for_sensors,
+    "paper": PaperRule.for_sensors,
+}
+"""The fusion rules by ``SensorSettings.fusion_rule`` name (its ``FUSION_RULES``)."""
+
+
+def make_fusion_rule(settings: SensorSettings, params: FusionParams | None = None) -> FusionRule:
+    """The fusion rule ``settings.fusion_rule`` names, with ``params`` (default:
+    ``FusionParams()``)."""
+    factory = FUSION_RULE_FACTORIES[settings.fusion_rule]
+    return factory(settings, params if params is not None else FusionParams())
 
 
 def scene_objects(truth: TrafficTruth, v_ego_mps: float) -> list[SceneObject]:
@@ -142,32 +153,21 @@ class FusedPerception:
         self.settings = settings
         self.seed = seed
         self.ego_width_m = ego_width_m
+        self.fusion = DecisionFusion(make_fusion_rule(settings))
         self.reset()
 
     def reset(self) -> None:
-        """New random streams (seeded) and empty chains."""
+        """New random streams (seeded), empty chains and a fusion that forgot everything."""
         rng = np.random.default_rng(self.seed)
         radar, camera = radar_for_weather(self.settings), camera_for_weather(self.settings)
-        highway = self.settings.fusion_rule == "highway"
         self.radar = self._chain("radar", RadarModel, radar, rng, drop_empty=True)
         self.camera = self._chain("camera", CameraModel, camera, rng, drop_empty=False)
-        params = FusionParams(
-            highway=HighwayParams.from_sensors(radar, camera) if highway else None
-        )
-        self.fusion = DecisionFusion(params)
+        self.fusion.reset()
         self.target: Target | None = None
         self.v_ego_mps = 0.0
 
     def _chain(self, name, model_class, sensor, rng, drop_empty: bool) -> _SensorChain:
         """A sensor model with its own random stream, and its preprocessing chain."""
-        highway = {}
-        if self.settings.fusion_rule == "highway":  # acc_sumo.sensors.highway, points 1-2
-            noise = radar_step_noise(sensor) if name == "radar" else camera_step_noise(sensor)
-            highway = {
-                "lateral_rate": name != "radar",  # a radar's lateral slope is its wander
-                "step_noise_multiple": STEP_NOISE_MULTIPLE,
-                **noise,
-            }
         params = PreprocessParams(
             period_s=sensor.period_s,
             mount_x_m=sensor.mount_x_m,
@@ -175,7 +175,7 @@ class FusedPerception:
             drop_empty=drop_empty,
             long_gate_m=self.settings.long_gate_m,
             lat_gate_m=self.settings.lat_gate_m,
-            **highway,
+            **self.fusion.rule.preprocess_fields(name, sensor),
         )
         model = model_class(sensor, np.random.default_rng(rng.integers(2**63)))
         return _SensorChain(
@@ -200,17 +200,15 @@ class FusedPerception:
         return True
 
     def counts(self) -> dict[str, int]:
-        """Dropped bad measurements per sensor and reason, for the metrics;
-        ``target_implausible``: fusion cycles whose target the highway rule's guard replaced by
-        the previous target's prediction (always 0 under the paper's rule)."""
+        """Dropped bad measurements per sensor and reason, frozen frames per sensor, and the
+        fusion rule's own counters (:meth:`FusionRule.counts`), for the metrics."""
         result = {}
         for chain in (self.radar, self.camera):
             for reason, count in chain.preprocessor.counts.items():
                 result[f"{chain.preprocessor.sensor}_{reason}"] = int(count)
         for chain in (self.radar, self.camera):
             result[f"{chain.preprocessor.sensor}_frozen_frames"] = chain.frozen_frames
-        guard = self.fusion.guard
-        result["target_implausible"] = guard.held if guard is not None else 0
+        result.update(self.fusion.rule.counts())
         return result
 
     def log(self, reference: VehicleTruth | None) -> dict[str, float | bool]:

@@ -1,6 +1,6 @@
 """One sensor's preprocessing chain: detections -> valid, filtered tracks (paper Section 3).
 
-The rules of SPEC section 9, applied once per sensor cycle in this order:
+The rules of the paper's Sec. 3, applied once per sensor cycle in this order:
 
 1. bad values: a detection with a NaN or infinite field is dropped (counted ``"nan"``);
 2. empty targets: the ESR's "No Target" slots (speed 81.91 m/s) are dropped, radar only
@@ -43,30 +43,22 @@ Choices where the paper is silent:
   as a whole (counted ``"out_of_order"`` / ``"nan"``) and returns the previous cycle's output.
 - ``t_s`` (the argument) is the cycle's time; ``frame.t_s`` is not read.
 
-Highway rule (``SensorSettings.fusion_rule = "highway"``, SPEC section 13): three of the paper's
-choices do not survive highway speeds and ranges, so the default chain changes them and the
-paper's chain keeps them (``PreprocessParams`` defaults are the paper's):
+Highway rule (``SensorSettings.fusion_rule = "highway"``, :mod:`acc_sumo.sensors.highway`):
+three of the paper's choices do not survive highway speeds and ranges, so that rule's chains
+change them and the paper's keep them (``PreprocessParams`` defaults are the paper's):
 
 - the validity and re-association limits are at least ``step_noise_multiple`` standard
   deviations of the sensor's own cycle-to-cycle noise at the sample's range
-  (:meth:`PreprocessParams.limits`). A camera's range error is 5 % of the range, so between two
-  cycles it moves by about 1 m at 80 m: the fixed 0.7 m limit never lets a car at 60-80 m
-  validate, and the radar's azimuth noise does the same to its lateral position beyond 60 m;
+  (:meth:`PreprocessParams.limits`): a camera's range error moves about 1 m between two
+  cycles at 80 m, above the fixed 0.7 m;
 - ``lateral_rate=False`` for the radar: Eq. (5) and the step check hold ``y`` instead of
-  carrying it with the window's lateral slope. The radar's lateral position wanders
-  (``radar.py``), so that slope is mostly noise; carried over a few bridged cycles it walked a
-  roadside pole 2.2 m across, into the ego's lane (the phantom braking of issue 10). The
-  camera's lateral position is precise, so its chain keeps the slope;
+  carrying it with the window's lateral slope, which for a radar is mostly its wander;
 - bridged-speed margin: after ``k`` bridged cycles the ``vx`` limits of the step check and of
-  re-association grow by ``step_noise_multiple`` standard deviations of the error of ``a`` (the
-  window's slope of ``vx``, ``step_noise_accel_mps2``) times ``k T``
-  (:meth:`PreprocessParams.bridged_speed_mps`), since the prediction carries that error. The
-  slope is mostly the noise's trend (0.5 m/s^2 for the radar): in steady following (seed 1,
-  t = 471 s) a 3.4-sigma dip of the radar's speed gave ``a = -1.8 m/s^2``; a lost report later
-  the lead's own returning detection missed the prediction by 0.303 m/s (limit 0.3), so the
-  track coasted on Eq. (5) for 5 cycles while the radar saw the lead, its speed ran to
-  0.9 m/s below the truth and the MPC demanded -2.1 m/s^2 (a phantom). With the margin
-  (0.1 m/s per bridged cycle) the track resumes at once.
+  re-association grow by ``step_noise_multiple`` standard deviations of the error of ``a``
+  (``step_noise_accel_mps2``) times ``k T`` (:meth:`PreprocessParams.bridged_speed_mps`),
+  since the prediction carries that error.
+
+See docs/decisions.md, "Highway rule: preprocessing limits at range" for the evidence.
 
 Sensor frame -> vehicle frame: ``x_vehicle = x_sensor + mount_x_m``, ``y`` likewise.
 """
@@ -78,6 +70,13 @@ from collections import deque
 from dataclasses import dataclass
 from typing import NamedTuple
 
+from acc_sumo.checks import (
+    check_finite,
+    require,
+    require_non_negative,
+    require_pair,
+    require_positive,
+)
 from acc_sumo.kinematics import predict_constant_acceleration
 from acc_sumo.sensors.types import Detection, SensorFrame, SensorName, Track
 
@@ -90,7 +89,7 @@ EMPTY_SPEED_TOLERANCE_MPS = 1e-6
 
 @dataclass(frozen=True)
 class PreprocessParams:
-    """Settings of one sensor's preprocessing chain (paper Section 3, SPEC section 9)."""
+    """Settings of one sensor's preprocessing chain (paper Sec. 3)."""
 
     period_s: float
     """The sensor's cycle ``T_E`` of Eq. (5) (ESR: 0.05 s)."""
@@ -163,54 +162,33 @@ class PreprocessParams:
     ``vx`` (m/s^2): the bridged-speed margin (:meth:`bridged_speed_mps`). 0: none."""
 
     def __post_init__(self) -> None:
-        floats = (
-            self.period_s,
-            *self.long_gate_m,
-            *self.lat_gate_m,
-            self.empty_speed_mps,
-            self.max_step_long_m,
-            self.max_step_lat_m,
-            self.max_step_speed_mps,
-            self.reassoc_long_m,
-            self.reassoc_speed_mps,
-            self.reassoc_azimuth_deg,
-            self.mount_x_m,
-            self.mount_y_m,
-            self.step_noise_multiple,
-            self.step_noise_long_m,
-            self.step_noise_long_per_m,
-            self.step_noise_lat_m,
-            self.step_noise_lat_per_m,
-            self.step_noise_speed_mps,
-            self.step_noise_accel_mps2,
+        check_finite(self)
+        require_positive(self, "period_s")
+        require_pair(self, "long_gate_m")
+        require_pair(self, "lat_gate_m")
+        require_positive(  # the change and re-association limits
+            self,
+            "max_step_long_m",
+            "max_step_lat_m",
+            "max_step_speed_mps",
+            "reassoc_long_m",
+            "reassoc_speed_mps",
+            "reassoc_azimuth_deg",
         )
-        if not all(math.isfinite(value) for value in floats):
-            raise ValueError(f"preprocessing parameters must be finite: {self}")
-        if self.period_s <= 0:
-            raise ValueError(f"period_s must be positive: {self.period_s}")
-        for name in ("long_gate_m", "lat_gate_m"):
-            gate = getattr(self, name)
-            if len(gate) != 2 or not gate[0] < gate[1]:
-                raise ValueError(f"{name} must be (low, high) with low < high: {gate}")
-        limits = (
-            self.max_step_long_m,
-            self.max_step_lat_m,
-            self.max_step_speed_mps,
-            self.reassoc_long_m,
-            self.reassoc_speed_mps,
-            self.reassoc_azimuth_deg,
+        require_non_negative(  # the step noise figures
+            self,
+            "step_noise_multiple",
+            "step_noise_long_m",
+            "step_noise_long_per_m",
+            "step_noise_lat_m",
+            "step_noise_lat_per_m",
+            "step_noise_speed_mps",
+            "step_noise_accel_mps2",
         )
-        if min(limits) <= 0:
-            raise ValueError(f"change and re-association limits must be positive: {self}")
-        if min(floats[-7:]) < 0:
-            raise ValueError(f"step noise figures must be >= 0: {self}")
-        if self.reassoc_azimuth_deg >= 180.0:
-            raise ValueError(f"reassoc_azimuth_deg must be below 180: {self.reassoc_azimuth_deg}")
-        if self.valid_cycles < 1 or self.mean_window < 1 or self.max_bridged_cycles < 0:
-            raise ValueError(
-                "valid_cycles and mean_window must be >= 1, max_bridged_cycles >= 0: "
-                f"{self.valid_cycles}, {self.mean_window}, {self.max_bridged_cycles}"
-            )
+        require(self.reassoc_azimuth_deg < 180.0, self, "reassoc_azimuth_deg", "below 180")
+        require(self.valid_cycles >= 1, self, "valid_cycles", ">= 1")
+        require(self.mean_window >= 1, self, "mean_window", ">= 1")
+        require_non_negative(self, "max_bridged_cycles")
 
     def noise_limits(self, x_m: float) -> tuple[float, float, float]:
         """``k sigma(x)`` for ``x``, ``y`` and ``vx`` at range ``x_m``: ``k =

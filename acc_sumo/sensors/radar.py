@@ -1,4 +1,4 @@
-"""The millimetre-wave radar of Fig. 2 (Delphi ESR-like), paper Section 3, SPEC section 9.
+"""The millimetre-wave radar of Fig. 2 (Delphi ESR-like), paper Sec. 3.
 
 What the model reproduces, because the paper's preprocessing exists to undo it:
 
@@ -12,7 +12,7 @@ What the model reproduces, because the paper's preprocessing exists to undo it:
 - missed detections (per object per cycle), lost frames (``measure`` returns ``None``) and track
   id changes (the same object continues in another, free slot).
 
-Chosen details (the paper is silent, SPEC section 11):
+Chosen details (the paper is silent):
 
 - A slot's position is its id: ``detections[i].track_id == i + 1`` (ESR's tracks 1..64); an
   object's id is the slot it occupies. A new track takes a slot drawn at random among the free
@@ -99,14 +99,6 @@ class RadarModel:
         """Forget every track (a new run)."""
         self._tracks: dict[str, _Track] = {}
         self._noise = CorrelatedNoise(3, self.settings.noise_time_constant_s, self.rng)
-
-    def track_id_of(self, object_id: str) -> int | None:
-        """The track id the radar currently gives the truth object ``object_id``, if any.
-
-        For evaluation and tests only: a real radar does not say which object a slot holds.
-        """
-        track = self._tracks.get(object_id)
-        return None if track is None else track.slot
 
     def measure(self, t_s: float, objects: Sequence[SceneObject]) -> SensorFrame | None:
         """One radar cycle sensed at ``t_s``: the frame sent, or ``None`` if it is lost.

@@ -1,7 +1,7 @@
-"""Settings of the simulated radar and camera (paper Section 3, SPEC section 9).
+"""Settings of the simulated radar and camera (paper Sec. 3).
 
 The paper names its sensors (a Delphi ESR radar and a Mobileye ME560 camera) but gives none of
-their noise, dropout or latency figures (SPEC section 11, "open"). The defaults below are a
+their noise, dropout or latency figures. The defaults below are a
 realistic default profile built from the kind of figures those sensors' datasheets publish; each
 field's docstring states its unit and the reason for its default. Vary the profile with
 ``dataclasses.replace``; a scenario file sets fields by name in ``[sensors]``,
@@ -71,11 +71,9 @@ class RadarSettings:
     azimuth_sigma_deg: float = 0.25
     """Standard deviation of the azimuth noise (deg). ESR long-range angle accuracy: +-0.5 deg,
     read as about 2 sigma like the range accuracy above. The lateral error it causes grows with
-    range (0.65 m sigma at 150 m): the radar's poor lateral. (The first release read +-0.5 deg
-    as 1 sigma; the paper's low-speed scenario files keep that value, with which their numbers
-    were made. At 1 sigma = 0.5 deg a pole 3 m off the lane reads inside it at 100-150 m for a
-    second at a time, so often that no lateral test can tell it from a car standing in the
-    lane before 120 m: 9-22 false stationary targets per hour of highway, issue 10.)"""
+    range (0.65 m sigma at 150 m): the radar's poor lateral. The paper's low-speed scenario
+    files keep 0.5 deg (see docs/decisions.md, "Radar azimuth noise: +-0.5 deg read as
+    2 sigma")."""
     lateral_bias_sigma_m: float = 0.5
     """Stationary standard deviation of a slowly varying lateral wander of each track (m).
 
@@ -87,8 +85,8 @@ class RadarSettings:
     """Width of an object that shows the full lateral wander (m): a car's. A narrower object
     wanders in proportion to its width (the wander is the reflection point moving across the
     target's rear, and a 0.3 m pole or a person has little rear to move across); a wider one
-    no more. 0: every object wanders by ``lateral_bias_sigma_m`` (the first release's
-    model, kept by the paper's low-speed scenario files)."""
+    no more. 0: every object wanders by ``lateral_bias_sigma_m`` (the paper's low-speed
+    scenario files use it)."""
     lateral_bias_time_constant_s: float = 1.0
     """Correlation time of the lateral wander (s): the AR(1) coefficient is exp(-dt / tau).
     Chosen so the wander is slow against the radar cycle (20 cycles) yet changes within a
@@ -232,7 +230,7 @@ WEATHER_FACTORS: MappingProxyType[str, WeatherFactors] = MappingProxyType(
         "night": WeatherFactors(0.60, 1.5, 0.85, 1.0),
     }
 )
-"""Weather -> sensor degradation (SPEC section 9: the camera is "hurt by light, rain and fog").
+"""Weather -> sensor degradation (the camera is hurt by light, rain and fog, paper Sec. 3).
 
 The paper gives no figures; the table is a plausible ordering (fog worst for the camera, the
 radar nearly immune), not a measurement:
@@ -266,12 +264,13 @@ class SensorSettings:
     long_gate_m: tuple[float, float] = (0.0, 174.0)
     """Longitudinal range gate of both preprocessing chains (m), vehicle frame. The paper's
     low-speed platform used (0, 30); the default is the radar's long range (ESR: 174 m), so that
-    a car standing in the lane is confirmed by 120 m (issue 10)."""
+    a car standing in the lane is confirmed by 120 m (see docs/decisions.md, "The highway
+    fusion rule")."""
     lat_gate_m: tuple[float, float] = (-4.0, 4.0)
     """Lateral range gate of both chains (m). The paper used (-3, 3); +-4 m keeps the
     neighbouring lanes' cut-in candidates (3.5 m lanes) and the roadside poles at -3 m."""
     fusion_rule: str = "highway"
-    """How the tracks become the target (SPEC section 13), one of ``FUSION_RULES``:
+    """How the tracks become the target, one of ``FUSION_RULES``:
 
     - ``"paper"``: Section 3 exactly as the paper wrote it for its 3 m/s platform: fixed
       validity limits (0.7 m, 0.7 m, 0.3 m/s), a fixed Eq. (6) gate, and Eq. (8): an unmatched

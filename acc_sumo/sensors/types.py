@@ -1,4 +1,4 @@
-"""Data passed along the perception chain of Fig. 1 (SPEC section 9).
+"""Data passed along the perception chain of Fig. 1 (paper Sec. 3).
 
 Frames: +x forward, +y to the left. ``SceneObject`` is truth relative to the ego's front bumper;
 ``Detection`` is one object report in a sensor's own frame (its mounting point); ``Track`` is

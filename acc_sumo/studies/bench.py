@@ -315,13 +315,10 @@ def _sumo_only_run(
     loop's positions step by step, nothing else of ours; ns per ``SumoTraffic.step`` and, of
     it, per truth read.
 
-    The baseline step is the loop's ``sumo_step`` call for call: the same scripted speeds and
-    lane changes, the ego put where the plant was, SUMO's step, and the same truth read back
-    (every vehicle's position, lane, speed and acceleration, collisions, time). What differs is
-    what runs between two steps: nothing here, about half a millisecond of Python and numpy in
-    the loop, which evicts SUMO's code and data from the CPU caches, so the same SUMO step takes
-    3-4 times as long in the loop (20 -> 80 microseconds on the Fig. 7 cut-in on a 2-core
-    machine; a baseline that sorts 1.6 MB of numbers between its steps is as slow)."""
+    The baseline step is the loop's ``sumo_step`` call for call (the same scripted vehicles, the
+    ego put where the plant was, the same truth read back); only what runs between two steps
+    differs, which is why the loop's ``sumo_step`` is slower (see docs/decisions.md, "SUMO-only
+    baseline of bench --loop")."""
     samples, truth = [], BlockTimer()
     with SumoTraffic(scenario, settings.network_cache_dir) as traffic:
         traffic.start()

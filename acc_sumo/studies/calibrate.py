@@ -4,31 +4,18 @@ The paper leaves the relaxation coefficients ``r`` of its soft constraints open 
 prints the slack weight ``gamma = 20``. A bound relaxed by ``|r| eps`` costs
 ``gamma / (2 r^2)`` per squared unit of violation (the ``1/2 gamma eps^2`` of Eq. 24,
 :mod:`acc_sumo.controller.mpc`), so ``r`` sets how soft the limits are. This study runs the
-paper's MPC cases over a grid of one global ``r`` (``(r_min, r_max) = (-r, +r)`` for all five
-families: no principled per-family grouping exists, see :mod:`acc_sumo.controller.mpc`) and
-scores each value against every MPC number the paper prints:
+paper's MPC cases over a grid of one global ``r`` (``(r_min, r_max) = (-r, +r)`` for every
+family, or for the input families only with ``--output-r``) and scores each value against every
+MPC number the paper prints (:mod:`acc_sumo.studies.paper.score`). Fig. 7 and 8 run with ideal
+sensing (the paper's Simulink study), Table 3 with the fused sensors at seeds ``1..N``; seed 1
+is scored, and each grid point counts the seeds whose Table 3 run keeps the paper's max-jerk
+ordering (dynamic MPC lowest), and the same for the mean jerk.
 
-    score = mean over the terms of |ln(ours / paper)|
-
-over the 16 constant- and dynamic-MPC numbers of :data:`TERMS`: Fig. 7 max deceleration and
-min gap, Fig. 8 max speed (the text prints 35.1 and 38.0 m/s for "the other two" without
-saying which is the constant MPC's: the one that fits better is taken), max acceleration and
-max deceleration, Table 3 max jerk, mean jerk and min gap. Fig. 7 and 8 run with ideal sensing
-(the paper's Simulink study), Table 3 with the fused sensors, seed 1. A term whose ratio is not
-positive and finite (opposite sign, zero) is infinite. The Table 3 jerk terms use the jerk of
-the measured acceleration (``*_jerk_meas_mps3``, the paper's own measure) when the runs report
-it, else the plant's jerk; the table says which.
-
-The chosen value is the grid point of lowest score among those that keep the paper's claims
-that SPEC section 12 expects to reproduce (:func:`keeps_claims`): every Fig. 7 and Fig. 8 claim
-of the report (:data:`acc_sumo.studies.paper.CLAIMS`), and the Table 3 max-jerk claim in at
-least 70 % of the seeds (:data:`TABLE3_JERK_SHARE`); else the lowest score overall (then the
-command says so). Claims first, then magnitudes: a value of r that matches the printed numbers
-better but reverses a claim the paper's figure is about is not a reproduction. It is printed,
-not written into the code: the one place it lives is
-``acc_sumo.controller.presets.CALIBRATED_RELAXATION``, set by hand with this command's
-provenance. Each grid point also counts the seeds (1..N) whose Table 3 run keeps the paper's
-max-jerk ordering (dynamic MPC lowest), and the same for the mean jerk.
+The chosen value is the lowest score among the grid points that keep the paper's claims
+(:func:`keeps_claims`), else the lowest score overall (the command then says so): claims first,
+then magnitudes (see docs/decisions.md, "Calibrating r: the claims first, then the score"). It
+is printed, not written into the code: its one home is
+``acc_sumo.controller.presets.CALIBRATED_RELAXATION``.
 
 Outputs under ``out``: ``calibration.csv``, ``calibration.parquet`` and ``calibration.md`` (one
 row per ``r``), ``chosen.json``, ``score_vs_r.png``, ``metrics_vs_r.png`` and every run's row
@@ -45,7 +32,6 @@ import json
 import math
 import shutil
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
@@ -55,23 +41,26 @@ from acc_sumo.controller.presets import (
     FIT_INPUT_RELAXATION,
     paper_mpc,
 )
+from acc_sumo.controller.soft_constraints import (
+    SOFT_CONSTRAINTS,
+    family_names,
+    input_family_names,
+    output_family_names,
+)
 from acc_sumo.scenario.load import parse_scenario, read_toml
 from acc_sumo.studies.batch import BatchError, run_batch
-from acc_sumo.studies.paper import (
-    CLAIMS,
+from acc_sumo.studies.paper.claims import CLAIMS, in_words, judge
+from acc_sumo.studies.paper.reference import (
+    COMPARISONS,
     CONTROLLERS,
     FIG7,
     FIG8,
-    FIG8_MAX_SPEEDS_MPS,
     MPC_CONTROLLERS,
-    PAPER_FIG7,
-    PAPER_FIG8,
-    PAPER_TABLE3,
     TABLE3,
     ComparisonCase,
-    judge,
     scenario_dir,
 )
+from acc_sumo.studies.paper.score import MEASURED_JERK, TERMS, Term, metric_value, score, term_value
 from acc_sumo.studies.progress import Progress
 from acc_sumo.studies.sweep import RunSpec
 
@@ -95,97 +84,21 @@ DEFAULT_GRID: tuple[float, ...] = (
 )
 """Values of ``r`` tried by default (the literal 1 down to where the limits become stiff)."""
 TABLE3_JERK_SHARE = 0.7
-"""Share of the Table 3 seeds that must keep the max-jerk claim (issue 14's acceptance
-threshold, 7 of 10)."""
+"""Share of the Table 3 seeds that must keep the max-jerk claim, 7 of 10 (see
+docs/decisions.md, "Calibrating r: the claims first, then the score")."""
 CHOICE_RULE = (
-    "lowest score keeping every Fig. 7/8 claim and the Table 3 max-jerk claim in >= 70 % of "
-    "the seeds"
+    "lowest score keeping every Fig. 7/8 claim and the Table 3 max-jerk claim in "
+    f">= {100 * TABLE3_JERK_SHARE:g} % of the seeds"
 )
 """The selection rule in words (:func:`choose`)."""
+FAMILY_COUNT = in_words(len(SOFT_CONSTRAINTS))
+"""``five``: how many soft-constraint families one ``r`` relaxes, in words."""
+INPUTS, OUTPUTS = ", ".join(input_family_names()), ", ".join(output_family_names())
+"""The input families (``du, u``) and the output families (``dd, dv, v``), as listed."""
 DEFAULT_SEEDS = 10
 """Seeds of the Table 3 runs (fused sensors: the noise differs per seed); seed 1 is scored."""
 SCORED_SEED = 1
 """The Table 3 seed whose numbers enter the score (the scenario file's own seed)."""
-CASES: tuple[ComparisonCase, ...] = (FIG7, FIG8, TABLE3)
-"""The paper cases run at each ``r``."""
-MEASURED_JERK = {
-    "max_abs_jerk_mps3": "max_abs_jerk_meas_mps3",
-    "average_abs_jerk_mps3": "average_abs_jerk_meas_mps3",
-}
-"""Table 3's jerk as the paper measured it (from the vehicle's measured acceleration), used
-instead of the plant's jerk when the runs report it."""
-
-
-@dataclass(frozen=True)
-class Term:
-    """One printed number of the score: case, metric, controller and the paper's value(s)."""
-
-    case: str
-    """:class:`~acc_sumo.studies.paper.ComparisonCase` key (``fig7``, ``fig8``, ``table3``)."""
-    metric: str
-    """Metric key of the runs."""
-    controller: str
-    """``constant`` or ``dynamic``."""
-    paper: tuple[float, ...]
-    """The printed value, or the printed alternatives (the one that fits better counts)."""
-    where: str
-    """Where the paper prints it."""
-
-    @property
-    def column(self) -> str:
-        """Column of the calibration table: ``fig7.min_gap_m.dynamic``."""
-        return f"{self.case}.{self.metric}.{self.controller}"
-
-
-def _terms() -> tuple[Term, ...]:
-    """The 16 terms, each value taken from the paper study's data (one source)."""
-    rows = [
-        ("fig7", PAPER_FIG7, "max_decel_mps2", "Sec. 5.1 text on Fig. 7(b)"),
-        ("fig7", PAPER_FIG7, "min_gap_m", "Sec. 5.1 text on Fig. 7(c)"),
-        ("fig8", PAPER_FIG8, "max_speed_mps", "Sec. 5.2 text on Fig. 8(a)"),
-        ("fig8", PAPER_FIG8, "max_accel_mps2", "Sec. 5.2 text on Fig. 8(b)"),
-        ("fig8", PAPER_FIG8, "max_decel_mps2", "Sec. 5.2 text on Fig. 8(b)"),
-        ("table3", PAPER_TABLE3, "max_abs_jerk_mps3", "Table 3"),
-        ("table3", PAPER_TABLE3, "average_abs_jerk_mps3", "Table 3"),
-        ("table3", PAPER_TABLE3, "min_gap_m", "Table 3"),
-    ]
-    terms = []
-    for case, table, metric, where in rows:
-        for controller in MPC_CONTROLLERS:
-            value = table[metric][controller]
-            printed = FIG8_MAX_SPEEDS_MPS if isinstance(value, str) else (float(value),)
-            terms.append(Term(case, metric, controller, tuple(printed), where))
-    return tuple(terms)
-
-
-TERMS: tuple[Term, ...] = _terms()
-"""The score's terms, in the issue's order."""
-
-
-def term_error(ours: float | None, paper: Sequence[float]) -> float:
-    """``min over the printed alternatives of |ln(ours / paper)|``; infinite when no ratio is
-    positive and finite (no value, a zero, the opposite sign)."""
-    if ours is None or not math.isfinite(ours):
-        return math.inf
-    errors = [abs(math.log(ours / p)) for p in paper if p != 0 and ours / p > 0]
-    return min(errors, default=math.inf)
-
-
-def score(values: Mapping[str, float | None], terms: Sequence[Term] = TERMS) -> float:
-    """Mean :func:`term_error` over ``terms``, ``values`` keyed by :attr:`Term.column`."""
-    if not terms:
-        raise ValueError("the score needs at least one term")
-    return sum(term_error(values.get(t.column), t.paper) for t in terms) / len(terms)
-
-
-def metric_value(metrics: Mapping, case: str, metric: str) -> tuple[str, float | None]:
-    """The metric a term reads from a run's metrics: Table 3 jerk as measured when reported."""
-    if case == "table3" and metric in MEASURED_JERK:
-        measured = MEASURED_JERK[metric]
-        if metrics.get(measured) is not None:
-            return measured, float(metrics[measured])
-    value = metrics.get(metric)
-    return metric, None if value is None else float(value)
 
 
 def check_grid(grid: Sequence[float], seeds: int, output_r: float | None = None) -> None:
@@ -246,7 +159,7 @@ def plan(
     Fig. 7/8 at their file's seed, Table 3 at seeds ``1..seeds``."""
     folder = scenario_dir(scenarios)
     specs: list[RunSpec] = []
-    for case in CASES:
+    for case in COMPARISONS:
         path = folder / case.scenario
         data = read_toml(path, "scenario")
         parse_scenario(data, path)  # a bad file is reported before any run
@@ -291,7 +204,7 @@ def grid_row(rows: pd.DataFrame, r: float, seeds: int, output_r: float | None = 
     (``output_r``: the output families' fixed ``r``, ``None`` when ``r`` serves all)."""
     numbers = {
         case.key: _numbers(rows, case.key, r, SCORED_SEED if case is TABLE3 else None)
-        for case in CASES
+        for case in COMPARISONS
     }
     row: dict = {
         "r": r,
@@ -301,7 +214,7 @@ def grid_row(rows: pd.DataFrame, r: float, seeds: int, output_r: float | None = 
     }
     jerk_source = "-"
     for term in TERMS:
-        used, value = metric_value(numbers[term.case].get(term.controller, {}), *term_key(term))
+        used, value = term_value(term, numbers)
         row[term.column] = value
         if term.metric in MEASURED_JERK:
             jerk_source = used
@@ -322,11 +235,6 @@ def grid_row(rows: pd.DataFrame, r: float, seeds: int, output_r: float | None = 
     return row
 
 
-def term_key(term: Term) -> tuple[str, str]:
-    """``(case, metric)`` of a term, as :func:`metric_value` takes them."""
-    return term.case, term.metric
-
-
 def calibration_table(
     results: pd.DataFrame, grid: Sequence[float], seeds: int, output_r: float | None = None
 ) -> pd.DataFrame:
@@ -344,9 +252,8 @@ def calibration_table(
 
 def keeps_claims(table: pd.DataFrame) -> pd.Series:
     """Per row: every Fig. 7 and Fig. 8 claim holds, and the Table 3 max-jerk claim in at
-    least :data:`TABLE3_JERK_SHARE` of the seeds (the claims SPEC section 12 expects to
-    reproduce; Table 3's mean jerk and min gap did not on an ideal plant and are not
-    required)."""
+    least :data:`TABLE3_JERK_SHARE` of the seeds (Table 3's mean jerk and min gap are not
+    required: see docs/decisions.md, "Calibrating r: the claims first, then the score")."""
     share = table["table3_max_jerk_seeds_held"] / table["table3_seeds"]
     return table["fig7_fig8_hold"] & (share >= TABLE3_JERK_SHARE - 1e-9)
 
@@ -371,7 +278,8 @@ def _cell(value) -> str:
 
 
 def _pairs() -> list[tuple[str, Term, Term]]:
-    """``(label, constant term, dynamic term)`` per printed metric, in the issue's order."""
+    """``(label, constant term, dynamic term)`` per printed metric, in the order of
+    :data:`~acc_sumo.studies.paper.score.TERMS`."""
     by_column = {t.column: t for t in TERMS}
     out = []
     for t in TERMS[::2]:
@@ -389,10 +297,10 @@ def grouped(table: pd.DataFrame) -> bool:
 def families_text(table: pd.DataFrame) -> str:
     """Which families the table's ``r`` relaxes, in words."""
     if not grouped(table):
-        return "One r for all five families (dd, dv, du, u, v)."
+        return f"One r for all {FAMILY_COUNT} families ({', '.join(family_names())})."
     output_r = float(table["r_output"].iloc[0])
     return (
-        f"r of the input families du, u; the output families dd, dv, v at r = {output_r:g} "
+        f"r of the input families {INPUTS}; the output families {OUTPUTS} at r = {output_r:g} "
         "(`--output-r`, the grouping of `acc_sumo.controller.mpc`)."
     )
 
@@ -442,8 +350,8 @@ def markdown(table: pd.DataFrame, chosen: pd.Series, constrained: bool) -> str:
             "",
             f"Generated by `acc-sumo calibrate` on {_dt.date.today().isoformat()}. "
             f"{families_text(table)} Score = mean "
-            "|ln(ours/paper)| over the 16 constant/dynamic MPC numbers the paper prints "
-            "(`acc_sumo.studies.calibrate.TERMS`); cells are constant / dynamic. Fig. 7/8 with "
+            f"|ln(ours/paper)| over the {len(TERMS)} constant/dynamic MPC numbers the paper prints "
+            "(`acc_sumo.studies.paper.score.TERMS`); cells are constant / dynamic. Fig. 7/8 with "
             f"ideal sensing, Table 3 with the fused sensors, seed {SCORED_SEED}; Table 3 jerk "
             f"metric: `{table['table3_jerk_metric'].iloc[0]}`. Slack cost per squared unit of "
             "violation: gamma/(2 r^2) (Eq. 24, H_eps = gamma).",
@@ -468,7 +376,7 @@ def write_outputs(out: Path, table: pd.DataFrame) -> tuple[pd.Series, bool]:
     summary = {
         "r": float(chosen["r"]),
         "r_output": float(chosen["r_output"]),
-        "families": "inputs du, u" if grouped(table) else "all",
+        "families": f"inputs {INPUTS}" if grouped(table) else "all",
         "score": float(chosen["score"]),
         "rule": CHOICE_RULE if constrained else "lowest score",
         "fig7_fig8_claims_hold": bool(chosen["fig7_fig8_hold"]),
@@ -480,9 +388,9 @@ def write_outputs(out: Path, table: pd.DataFrame) -> tuple[pd.Series, bool]:
     (out / "chosen.json").write_text(json.dumps(summary, indent=2) + "\n")
     panels = [(label, [c.column, d.column], [c.paper, d.paper]) for label, c, d in _pairs()]
     r_label = (
-        f"r of the input families du, u (outputs at {float(table['r_output'].iloc[0]):g})"
+        f"r of the input families {INPUTS} (outputs at {float(table['r_output'].iloc[0]):g})"
         if grouped(table)
-        else "relaxation coefficient r (Eq. 22), all five families"
+        else f"relaxation coefficient r (Eq. 22), all {FAMILY_COUNT} families"
     )
     plot_score_vs_r(
         table["r"],

@@ -33,8 +33,6 @@ from acc_sumo.studies.output import mark_output_folder, marked_commands
 from acc_sumo.studies.progress import Progress
 from acc_sumo.studies.sweep import RunSpec
 
-DEFAULT_SUITE = Path("scenarios/maneuvers")
-"""The suite ``acc-sumo check`` runs when no folder is given."""
 BATCH_DIR = "batch"
 """Sub-folder of ``out`` holding the runs' batch rows."""
 PASS = "pass"

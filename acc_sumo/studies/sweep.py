@@ -51,26 +51,10 @@ import numpy as np
 
 from acc_sumo.controller.mpc import MpcParams
 from acc_sumo.scenario.load import parse_scenario, read_toml, validate
-from acc_sumo.scenario.spec import ScenarioError
-from acc_sumo.scenario.sweep_file import (
-    DISTRIBUTIONS,
-    KEY_SEGMENT,
-    MAX_SWEEP_RUNS,
-    Distribution,
-    SweepFile,
-    value_text,
-)
+from acc_sumo.scenario.sweep_file import KEY_SEGMENT, SweepFile, value_text
+from acc_sumo.scenario.vocabulary import ScenarioError
 
-__all__ = [
-    "DISTRIBUTIONS",
-    "MAX_SWEEP_RUNS",
-    "Distribution",
-    "RunSpec",
-    "Sweep",
-    "SweepFile",
-    "apply_override",
-    "load_sweep",
-]
+__all__ = ["RunSpec", "Sweep", "apply_override", "load_sweep"]
 
 KEY_LENGTH = 16
 """Hex characters of the sha256 kept in :attr:`RunSpec.key`."""

@@ -1,1 +1,1 @@
-"""The traffic block of Fig. 1: SUMO (the only package that imports libsumo) and its road."""
+"""The traffic block of Fig. 1: SUMO (only :mod:`.sumo` imports libsumo and TraCI) and its road."""

@@ -18,9 +18,9 @@ offsets are measured along the road instead, as a radar's path prediction does:
   ego's own frame (forward, left), as on the generated highway.
 
 So the sensors see every SUMO vehicle and person within :data:`VISIBLE_RANGE_M` in this frame,
-and the in-path choice (``|lateral| < half the widths``) follows the ego's lane ahead. Open
-choice (a simplification): the sensors' fields of view and errors then apply in the road frame,
-as if the road ahead were straightened (a perfect path prediction).
+and the in-path choice (``|lateral| < half the widths``) follows the ego's lane ahead. The
+sensors' fields of view and errors then apply in the road frame, as if the road ahead were
+straightened (see docs/decisions.md, "Bring-your-own truth in the ego's road frame").
 """
 
 from __future__ import annotations
@@ -33,11 +33,11 @@ from typing import Any
 import numpy as np
 
 from acc_sumo.scenario import Scenario
-from acc_sumo.scenario import spec as scenario_spec
+from acc_sumo.scenario import limits as scenario_limits
 from acc_sumo.scenario.sumo_setup import SumoFiles, resolve_files
 from acc_sumo.signals import VehicleTruth
 
-EGO_ID = scenario_spec.EGO_ID
+EGO_ID = scenario_limits.EGO_ID
 VISIBLE_RANGE_M = 250.0
 """Road users within this straight-line distance of the ego's front bumper are in the truth
 (the sensors then apply their own fields of view; the radar reaches 174 m)."""
@@ -45,7 +45,8 @@ PATH_AHEAD_M = 400.0
 """The path reaches at least this far beyond the ego (it is extended when the ego comes
 closer than :data:`VISIBLE_RANGE_M` to its end), so it covers the visible range."""
 PERSON_DEPTH_M = 0.3
-"""Front-to-back depth of a person's body (as :data:`acc_sumo.traffic.sumo.PEDESTRIAN_DEPTH_M`)."""
+"""Front-to-back depth of a person's body, their ``length_m`` (on every road: the generated
+highway's truth reads it too)."""
 MAX_JOIN_WAIT_S = 120.0
 """How long after ``depart_s`` SUMO may take to insert the ego (it waits for a free spot)."""
 _INVALID = -1e9

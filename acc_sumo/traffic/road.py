@@ -17,7 +17,7 @@ import tempfile
 from pathlib import Path
 
 from acc_sumo.scenario import RoadSpec
-from acc_sumo.scenario.spec import MAX_SPEED_MPS
+from acc_sumo.scenario.limits import MAX_SPEED_MPS
 
 EDGE_ID = "road"
 """SUMO id of the single edge of the straight road."""
@@ -108,9 +108,9 @@ def _tool_version(binary: str) -> tuple[str, ...]:
     """netconvert's version line (part of the cache key), once per process.
 
     The ``eclipse-sumo`` wheel's netconvert prints ``Eclipse SUMO netconvert <version>`` with
-    the wheel's own version (checked for 1.28.0), so that line is made from the installed
-    package's metadata: asking the binary costs a subprocess, about 85 ms of every run's
-    start-up. Any other netconvert (``PATH``, a source build) is asked.
+    the wheel's own version, so that line is made from the installed package's metadata, sparing
+    a subprocess at every run's start-up (see docs/decisions.md, "Network cache key from the
+    wheel's metadata"). Any other netconvert (``PATH``, a source build) is asked.
     """
     packaged = _packaged_version(binary)
     if packaged is not None:

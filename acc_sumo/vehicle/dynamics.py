@@ -130,11 +130,9 @@ def feedforward_pressure_kpa(
 ) -> FloatOrArray:
     """Brake pressure that yields a_des at v, Eq. (28).
 
-    The paper writes ``P_des = |-m a - 0.5 C_D A rho_A v^2 - m g sin th - m g f cos th| / K_b``.
-    In the braking region a_des <= a_r the argument is >= 0, so ``max(0, .)`` equals ``|.|``
-    there. Inside the drive/brake hysteresis band the brake can stay active with a_des slightly
-    above a_r; there ``|.|`` would wrongly ask for *positive* pressure (decelerating the car when
-    it should coast), whereas ``max(0, .)`` gives 0, the physically right command.
+    The paper writes ``P_des = |-m a - 0.5 C_D A rho_A v^2 - m g sin th - m g f cos th| / K_b``;
+    ``max(0, .)`` equals ``|.|`` where a_des <= a_r and asks for no pressure inside the hysteresis
+    band above a_r (see docs/decisions.md, "Brake feed-forward clipped at zero").
     """
     inertial_n = p.rotational_mass_factor * p.mass_kg * np.asarray(a_des_mps2)
     return np.maximum(0.0, -inertial_n - resistance_force_n(p, v_mps)) / p.brake_gain_n_per_kpa
@@ -154,10 +152,9 @@ def motor_torque_limit_nm(p: VehicleParams, act: ActuatorParams, v_mps: float) -
 # --- the same equations for one vehicle and plain-float inputs ----------------------------------
 class ScalarModel:
     """Eq. (3)-(4) and (27)-(29) for one vehicle and scalar inputs, in plain floats with the same
-    operations in the same order as the functions above, so equal to them to the bit (numpy on
-    scalars cost about half of the plant's and the lower controller's step; the tests
-    tests/vehicle/test_plant_speed.py and test_lower_controller_speed.py hold them equal). The
-    speed-independent forces are computed once."""
+    operations in the same order as the functions above, so equal to them to the bit, and faster
+    than numpy on scalars (see docs/decisions.md, "Scalar force model beside the numpy
+    functions"). The speed-independent forces are computed once."""
 
     def __init__(self, vehicle: VehicleParams) -> None:
         self.vehicle = vehicle

@@ -31,29 +31,21 @@ class LowerController:
 
     Notes
     -----
-    Switch (SPEC 7): with the coasting acceleration a_r(v) of Eq. (29), change to the motor when
-    ``a_des > a_r + band``, to the brake when ``a_des < a_r - band``, otherwise keep the current
-    actuator. The first step picks drive if ``a_des >= a_r`` else brake.
+    Switch (Sec. 4, Fig. 6): with the coasting acceleration a_r(v) of Eq. (29), change to the
+    motor when ``a_des > a_r + band``, to the brake when ``a_des < a_r - band``, otherwise keep the
+    current actuator. The first step picks drive if ``a_des >= a_r`` else brake.
 
-    PID in actuator units (a decision, the paper does not say where the PID output enters):
+    PID in actuator units (the paper does not say where the PID output enters):
     ``T = T_ff + (K_p e + K_i int e + K_d de/dt)`` when driving and
     ``P = P_ff - (K_p e + K_i int e + K_d de/dt)`` when braking (a car decelerating too little,
-    e < 0, gets more pressure). The alternative, a PID in the acceleration domain
-    (``a_cmd = a_des + PID(e)`` fed through the inverse model), makes K_p = 5 a loop gain of 5 on
-    the acceleration; sampled at 20 Hz against any realistic actuator lag and dead time that loop
-    is unstable. In actuator units the same gains are a gentle correction around the feed-forward
-    (5 N*m vs. the inverse model's 15 N*m per m/s^2; 5 kPa vs. 153 kPa per m/s^2), and the
-    feed-forward does the bulk of the work.
+    e < 0, gets more pressure); so the gains are a gentle correction around the feed-forward (see
+    docs/decisions.md, "PID output in the actuator's own unit").
 
-    Anti-windup (open in the paper; ``LowerControllerParams.anti_windup``): conditional
-    integration -- the integrator is not advanced while the unclipped command lies beyond a limit
-    (0, torque/power envelope, P_max) and the error pushes it further out, nor while the
-    feed-forward is still in transit through the actuators: a first-order model of the actuator
-    path (dead time, then the active actuator's lag, both from ``ActuatorParams``) runs beside the
-    PID on a_des, and the integrator waits until that model acceleration is within
-    ``transit_band_mps2`` of a_des. Without the second condition the integrator collects the
-    error of the dead time and lag, which the feed-forward is about to remove anyway, and a drive
-    step overshoots by about 24 %; with it, by under 1 % (``acc_sumo.figures.lower_loop``). On a
+    Anti-windup (``LowerControllerParams.anti_windup``): the integrator is not advanced while the
+    unclipped command lies beyond a limit and the error pushes it further out, nor while a
+    first-order model of the actuator path (dead time, then the active actuator's lag) says the
+    feed-forward has not yet arrived within ``transit_band_mps2`` of a_des (see
+    docs/decisions.md, "Anti-windup: conditional integration with a transit condition"). On a
     drive/brake switch the integrator and the derivative memory are reset: the integral is in
     N*m or kPa and cannot be handed to the other actuator.
 

@@ -1,8 +1,8 @@
 """Parameters of the electric-vehicle plant and its lower controller.
 
 Vehicle data are the paper's Table 2 (Wu et al., MSSP 2024). Actuator lags and limits and the PID
-anti-windup are not given in the paper (SPEC section 11, "open"); each choice is stated, with its
-reason, in the docstring of its field. Vary parameters with ``dataclasses.replace``.
+anti-windup are not given in the paper; each choice is stated in the docstring of its field, its
+evidence in docs/decisions.md. Vary parameters with ``dataclasses.replace``.
 """
 
 from __future__ import annotations
@@ -37,9 +37,9 @@ class VehicleParams:
     brake_gain_n_per_kpa: float = 1.635
     """K_b, brake force per unit brake pressure (Table 2, Eq. 4).
 
-    The paper gives K_b = 1.635 without a unit for the pressure P. We take P in kPa, so K_b is in
-    N/kPa: a full 1 g stop of the 250 kg car needs about 1500 kPa = 15 bar, a plausible hydraulic
-    brake pressure (bar or MPa would give absurd pressures of 1500 bar or 1.5 GPa)."""
+    Table 2 gives no unit for the pressure P; in kPa a full 1 g stop of the 250 kg car needs about
+    1500 kPa = 15 bar, a plausible hydraulic pressure (see docs/decisions.md, "Brake pressure in
+    kPa")."""
     rolling_resistance_coeff: float = 0.018
     """f, rolling resistance coefficient (Table 2, Eq. 3-4, 29)."""
     drag_coeff: float = 0.30
@@ -87,34 +87,23 @@ class ActuatorParams:
     motor_power_max_w: float = 80_000.0
     """Peak motor power, T_e * omega_motor <= P_max with omega_motor = v i0 / r.
 
-    +4.9 m/s^2 at 35 m/s needs about 58 kW at the motor shaft (1.54 kN at the wheel / eta);
-    80 kW keeps the power limit from binding up to about 48 m/s at that acceleration. A 60 kW
-    limit would bind within a few percent of the paper's Fig. 8 peak."""
+    +4.9 m/s^2 at 35 m/s (Fig. 8) needs about 58 kW at the motor shaft; 80 kW keeps the limit from
+    binding there (see docs/decisions.md, "Motor power limit 80 kW")."""
     motor_time_constant_s: float = 0.60
     """First-order lag of the motor torque, tau_m (after the dead time).
 
     Chosen with the brake lag and the dead time so that the closed lower loop fits
-    K_L / (T_L s + 1), T_L = 0.53 s: with tau_m = 0.6 s drive steps of +0.5 to +2 m/s^2 from a
-    15 m/s cruise fit K = 1.00-1.01, T = 0.53-0.55 s, overshoot under 0.3 %. The fitted T is
-    shorter than tau_m + dead time because the drive PID's proportional part (5 N*m per m/s^2
-    against the inverse model's 15 N*m per m/s^2) speeds the rise up. Issue 14: before the
-    transit condition of the anti-windup (``LowerControllerParams.anti_windup``) the integrator
-    made drive steps overshoot by 24 % (K = 1.13), and tau_m = 0.8 s gave the same fitted T; with
-    the overshoot gone, tau_m = 0.8 s would fit T = 0.68-0.71 s (+30 %), so tau_m was refitted to
-    0.6 s. An electric motor alone responds in tens of ms; tau_m stands for the whole torque path
-    that the paper's K_L, T_L identification lumps together. It also sets how fast drive torque is
-    released on a switch to the brake."""
+    K_L / (T_L s + 1), T_L = 0.53 s (Eq. 9-10); it stands for the whole torque path, not the motor
+    alone (see docs/decisions.md, "Motor torque lag tau_m = 0.6 s")."""
     brake_pressure_max_kpa: float = 1500.0
     """Maximum brake pressure: K_b P_max = 2.45 kN, about 1 g on the 250 kg car (-5.5 m/s^2 needs
     about 840 kPa)."""
     brake_time_constant_s: float = 0.30
     """First-order lag of the brake pressure, tau_b (hydraulic build-up; after the dead time).
 
-    Shorter than tau_m because the PID in kPa is weak against the brake's feed-forward gain
-    (5 kPa vs. m / K_b = 153 kPa per m/s^2): the brake loop is nearly open, so its response time
-    is the actuators' own (brake build-up plus release of the drive torque). With tau_b = 0.3 s,
-    brake steps of -1 and -2 m/s^2 from a 15 m/s cruise fit T = 0.50 and 0.45 s (0.55 and 0.47 s
-    with tau_m = 0.8 s and the integrator of before issue 14)."""
+    Shorter than tau_m: the PID in kPa is weak against the brake's feed-forward gain, so the brake
+    loop is nearly open and responds as fast as the actuators (see docs/decisions.md, "Brake
+    pressure lag tau_b = 0.3 s")."""
     dead_time_s: float = 0.10
     """Pure transport delay of both commands (CAN bus, computation), a FIFO in the plant.
 
@@ -132,7 +121,7 @@ class ActuatorParams:
 
 @dataclass(frozen=True)
 class LowerControllerParams:
-    """Drive/brake switch and PID of the lower controller (paper Sec. 4, Eq. 27-29, SPEC 7).
+    """Drive/brake switch and PID of the lower controller (paper Sec. 4, Eq. 27-29, Fig. 6).
 
     The PID acts on e = a_des - a_h, and its output is in the active actuator's own unit (N*m when
     driving, kPa when braking), see ``LowerController``.
@@ -145,32 +134,18 @@ class LowerControllerParams:
     kd: float = 0.0
     """K_d, derivative gain: N*m or kPa per m/s^3 (paper Sec. 4: 0)."""
     switch_band_mps2: float = 0.1
-    """Delta a, half-width of the drive/brake hysteresis band around a_r (Eq. 29, SPEC 7)."""
+    """Delta a, half-width of the drive/brake hysteresis band around a_r (Eq. 29, Fig. 6)."""
     anti_windup: AntiWindup = "conditional"
-    """Anti-windup (open in the paper; issue 14, item 4). Conditional integration: the integrator
-    is not advanced while
-
-    - the command is clipped at an actuator limit and the error would drive it further into the
-      limit (saturation windup), or
-    - the feed-forward is still in transit: the acceleration it should deliver by now, by the
-      controller's copy of the actuator model (dead time, then the active actuator's lag, from
-      ``ActuatorParams``), differs from a_des by more than ``transit_band_mps2``.
-
-    The second condition is the one that matters on a step: the command is never clipped by a
-    0.5-2 m/s^2 step, yet the error integrated during the 0.1 s dead time and the 0.8 s torque lag
-    (about 0.9 A (m/s^2) s, i.e. 13.5 N*m per m/s^2 of step against the feed-forward's 15) made
-    drive steps overshoot by 24 %. Back-calculation was measured too and rejected: its tracking
-    term is zero unless the command saturates, and tracking a dynamic actuator model instead
-    bleeds the integrator by the feed-forward's own transit (21 % overshoot, slow settling).
-
-    "limits": only the saturation condition (the behaviour before issue 14, kept for comparison,
-    ``acc_sumo.figures.lower_loop``). "none": plain integration, for tests."""
+    """Anti-windup (open in the paper). ``conditional``: the integrator is not advanced while the
+    command is clipped at a limit and the error drives it further in, nor while the feed-forward
+    is still in transit through the modelled dead time and lag (see docs/decisions.md,
+    "Anti-windup: conditional integration with a transit condition"). ``limits``: only the
+    saturation condition, kept for comparison (``acc_sumo.figures.lower_loop``). ``none``: plain
+    integration."""
     transit_band_mps2: float = 0.05
     """Band of the transit condition of ``anti_windup="conditional"``: integrate only while
     |a_des - a_model| <= this, a_model being the acceleration the feed-forward should deliver by
-    now through the modelled dead time and lag (open; half the switch band). A model mismatch (a
-    40 % heavier car) is still integrated out once the model says the command has arrived; a
-    band of 0.1 gives the same step responses within 1.5 %."""
+    now (open in the paper; half the switch band)."""
     reset_integrator_on_switch: bool = True
     """Zero the integrator on a drive/brake switch (open in the paper). The two actuators have
     different units and the feed-forward carries the new actuator, so there is nothing meaningful

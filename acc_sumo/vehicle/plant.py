@@ -9,8 +9,8 @@ solved exactly (``u_{k+1} = u_k + (1 - exp(-h / tau)) (u_target - u_k)``) and th
 exact mean over the substep, so the lag is neither advanced nor delayed by h; speed by explicit
 Euler, ``v_{k+1} = max(0, v_k + h a_k)``; position by the trapezoid
 ``x_{k+1} = x_k + h (v_k + v_{k+1}) / 2`` (exact for constant acceleration). First order in h
-through the speed dependence of the drag: at the default 5 ms a 10 s coast-down from 20 m/s is
-within 4e-4 m/s and 4 mm of an ODE solver (``tests/vehicle/test_plant.py``).
+only through the speed dependence of the drag (see docs/decisions.md, "Plant integration
+scheme").
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Literal
 
+from acc_sumo.checks import require
 from acc_sumo.signals import Timing
 from acc_sumo.vehicle import dynamics
 from acc_sumo.vehicle.params import ActuatorParams, VehicleParams
@@ -63,13 +64,9 @@ class ActuatorCommand:
     """Active actuator chosen by the drive/brake switch (Eq. 29)."""
 
     def __post_init__(self) -> None:
-        if self.actuator not in ("drive", "brake"):
-            raise ValueError(f"actuator must be 'drive' or 'brake', got {self.actuator!r}")
-        if not (math.isfinite(self.torque_nm) and math.isfinite(self.brake_pressure_kpa)):
-            raise ValueError(
-                f"commands must be finite, got torque_nm={self.torque_nm}, "
-                f"brake_pressure_kpa={self.brake_pressure_kpa}"
-            )
+        require(self.actuator in ("drive", "brake"), self, "actuator", "'drive' or 'brake'")
+        require(math.isfinite(self.torque_nm), self, "torque_nm", "finite")
+        require(math.isfinite(self.brake_pressure_kpa), self, "brake_pressure_kpa", "finite")
 
 
 class ElectricVehiclePlant:

@@ -1,4 +1,4 @@
-"""Fuzzy weight scheduler (SPEC 6): Table 1, the paper's rule logic, saturation, and agreement
+"""Fuzzy weight scheduler (Eq. 25-26): Table 1, the paper's rule logic, saturation, and agreement
 with scikit-fuzzy as an independent Mamdani oracle built on the same sets and rules."""
 
 from __future__ import annotations
@@ -263,7 +263,7 @@ def test_unknown_variable_raises():
         membership("speed", 0.0)  # type: ignore[arg-type]
 
 
-# --- output shapes fitted to the paper's printed weights (issue 14) -------------------------
+# --- output shapes fitted to the paper's printed weights ------------------------------------
 
 
 def test_the_default_output_shapes_are_the_fit():

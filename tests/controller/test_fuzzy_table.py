@@ -1,4 +1,4 @@
-"""The tabulated fuzzy surfaces against the Mamdani evaluation (issue 15)."""
+"""The tabulated fuzzy surfaces against the Mamdani evaluation."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from acc_sumo.controller.fuzzy_table import (
 from acc_sumo.controller.presets import PRESETS
 
 TOLERANCE = 0.001
-"""Largest error allowed, as a fraction of each output's range (issue 15: 0.1 %)."""
+"""Largest error allowed, as a fraction of each output's range (0.1 %)."""
 
 
 @pytest.fixture(scope="module")
@@ -75,5 +75,5 @@ def test_the_dynamic_mpc_uses_the_table_by_default_and_exact_on_request():
         for evaluation, cells in scheduler_of.items()
     }
     assert "FuzzyWeightTable" in kinds["table"] and "FuzzyWeightScheduler" in kinds["exact"]
-    with pytest.raises(ValueError, match="fuzzy evaluation"):
+    with pytest.raises(ValueError, match="fuzzy_evaluation"):
         FollowLawOptions(fuzzy_evaluation="lookup")

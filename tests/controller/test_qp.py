@@ -77,7 +77,7 @@ def test_state_deep_inside_the_constraints_needs_no_slack(name, weights, problem
     """dd=2 m, dv=0, a=0, u=0, v=20 m/s, a_f=0 is far from the dd, dv, u and v bounds.
 
     The move limit (0.06 per step) is the exception: closing the 2 m error wants larger moves as
-    soon as Q_d is not small, and with gamma=20, r=+-1 the du slack is cheap (SPEC section 5), so
+    soon as Q_d is not small, and with gamma=20, r=+-1 the du slack is cheap (Eq. 22-24), so
     ``eps_du = 0`` only holds when the optimal moves stay under the limit (Q_d = 0.1 here).
     """
     xi = np.array([2.0, 0.0, 0.0, 0.0])

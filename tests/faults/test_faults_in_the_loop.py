@@ -1,4 +1,4 @@
-"""Every fault kind injected in a real SUMO run, and the ACC's response to it (issue 12)."""
+"""Every fault kind injected in a real SUMO run, and the ACC's response to it."""
 
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from acc_sumo.figures.fusion import STYLE, FusionGates, fusion_figure, plot_fusion
+from acc_sumo.figures.fusion import SOURCE_STYLE, FusionGates, fusion_figure, plot_fusion
 from acc_sumo.sensors.settings import SensorSettings
 
 PAPER_SENSORS = SensorSettings(long_gate_m=(0.0, 30.0), lat_gate_m=(-3.0, 3.0), fusion_rule="paper")
@@ -18,7 +18,7 @@ def crossing() -> pd.DataFrame:
     """A person crossing 20 m ahead, seen by each source with its own offset."""
     t = np.arange(0.0, 6.0, 0.05)
     columns = {"t_s": t}
-    for offset, source in enumerate(STYLE):
+    for offset, source in enumerate(SOURCE_STYLE):
         columns[f"{source}_x_m"] = 20.0 - t + 0.1 * offset
         columns[f"{source}_y_m"] = -3.0 + t + 0.05 * offset
     return pd.DataFrame(columns)
@@ -31,9 +31,9 @@ def test_two_panels_one_line_per_source_with_units(crossing):
     assert longitudinal.get_ylabel() == "longitudinal distance x [m]"
     assert longitudinal.get_xlabel() == "time t [s]"
     for axes, axis in ((lateral, "y"), (longitudinal, "x")):
-        lines = axes.get_lines()[: len(STYLE)]  # the gates follow
-        assert [line.get_label() for line in lines] == [s["label"] for s in STYLE.values()]
-        for line, source in zip(lines, STYLE, strict=True):
+        lines = axes.get_lines()[: len(SOURCE_STYLE)]  # the gates follow
+        assert [line.get_label() for line in lines] == [s["label"] for s in SOURCE_STYLE.values()]
+        for line, source in zip(lines, SOURCE_STYLE, strict=True):
             np.testing.assert_array_equal(line.get_ydata(), crossing[f"{source}_{axis}_m"])
     legend = [text.get_text() for text in lateral.get_legend().get_texts()]
     assert legend[:4] == ["truth", "radar (preprocessed)", "camera (preprocessed)", "fused"]
@@ -49,7 +49,7 @@ def _gate_values(axes) -> dict[str, list[float]]:
     """Label -> the y values of the horizontal lines of a gate (first line carries the label)."""
     found: dict[str, list[float]] = {}
     label = None
-    for line in axes.get_lines()[len(STYLE) :]:
+    for line in axes.get_lines()[len(SOURCE_STYLE) :]:
         if not line.get_label().startswith("_"):
             label = line.get_label()
         found.setdefault(label, []).append(float(line.get_ydata()[0]))
@@ -92,4 +92,4 @@ def test_a_collision_is_marked_on_both_panels(crossing):
 
 def test_without_settings_no_gate_is_guessed(crossing):
     for axes in fusion_figure(crossing).axes:
-        assert len(axes.get_lines()) == len(STYLE)
+        assert len(axes.get_lines()) == len(SOURCE_STYLE)

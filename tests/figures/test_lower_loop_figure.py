@@ -1,4 +1,5 @@
-"""The lower-loop step-response figure (issue 14, item 4): before/after overshoot, written PNG."""
+"""The lower-loop step-response figure: overshoot without and with the anti-windup's transit
+condition, written PNG."""
 
 from __future__ import annotations
 

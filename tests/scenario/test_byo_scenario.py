@@ -1,4 +1,4 @@
-"""The [sumo] table of a scenario file (bring your own SUMO set-up, issue 13): paths relative
+"""The [sumo] table of a scenario file (bring your own SUMO set-up, see README): paths relative
 to the scenario file, the ego's route checked against the network, one readable error."""
 
 from __future__ import annotations

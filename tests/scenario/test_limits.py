@@ -1,7 +1,7 @@
 """Validation is complete at load: what would fail once SUMO runs, or hang, is one clear error.
 
-Each case below was accepted by the hand-written reader and then failed mid-run (a traceback
-from SUMO or the plant), hung, or silently did something else than the file says.
+Each case below would otherwise fail mid-run (a traceback from SUMO or the plant), hang, or
+silently do something else than the file says.
 """
 
 from __future__ import annotations
@@ -13,14 +13,13 @@ from pathlib import Path
 
 import pytest
 
-from acc_sumo.scenario import ScenarioError, load_scenario, parse_scenario
-from acc_sumo.scenario.spec import (
+from acc_sumo.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
+from acc_sumo.scenario.limits import (
     EGO_ID,
     MAX_CONTROL_STEPS,
     MAX_PROFILE_DECEL_MPS2,
     MAX_SPEED_MPS,
     PEDESTRIAN_ROADSIDE_M,
-    Scenario,
 )
 from acc_sumo.signals import Timing
 
@@ -183,11 +182,11 @@ def test_speed_above_what_sumo_allows(tmp_path: Path, text: str, key: str) -> No
 
 def test_top_speed_is_the_adapters() -> None:
     from acc_sumo.traffic.road import LANE_SPEED_LIMIT_MPS
-    from acc_sumo.traffic.sumo import _routes_xml
+    from acc_sumo.traffic.routes import routes_xml
 
     assert LANE_SPEED_LIMIT_MPS == MAX_SPEED_MPS
     scenario = load_scenario_text(MINIMAL + VEH)
-    max_speeds = set(re.findall(r'maxSpeed="([^"]+)"', _routes_xml(scenario)))
+    max_speeds = set(re.findall(r'maxSpeed="([^"]+)"', routes_xml(scenario)))
     assert {float(s) for s in max_speeds} == {MAX_SPEED_MPS}
 
 
@@ -347,10 +346,12 @@ def test_profile_braking_at_the_limit_loads(tmp_path: Path) -> None:
     assert load_scenario(write(tmp_path, text)).vehicles[0].speed_at(2.0) == 0.0
 
 
-def test_braking_limit_is_the_adapters() -> None:
-    from acc_sumo.traffic.sumo import TRAFFIC_MAX_DECEL_MPS2
+def test_braking_at_the_limit_is_what_sumo_is_told() -> None:
+    from acc_sumo.traffic.routes import vehicle_decel_mps2
 
-    assert MAX_PROFILE_DECEL_MPS2 == TRAFFIC_MAX_DECEL_MPS2
+    profile = f"speed_profile = [[0.0, 10.0], [1.0, {10.0 - MAX_PROFILE_DECEL_MPS2}]]\n"
+    vehicle = load_scenario_text(MINIMAL + VEH + profile).vehicles[0]
+    assert vehicle_decel_mps2(vehicle) >= MAX_PROFILE_DECEL_MPS2
 
 
 def _two_cars(at_s: float, gap_b_m: float, speed_b_mps: float) -> dict:

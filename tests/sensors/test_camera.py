@@ -73,7 +73,7 @@ def test_reports_vehicles_and_pedestrians_with_their_class_and_ignores_clutter()
     frame = model.measure(0.0, objects)
     assert frame is not None and frame.sensor == "camera"
     assert sorted(d.object_class for d in frame.detections) == ["pedestrian", "vehicle"]
-    assert model.track_id_of("clutter-1") is None
+    assert model._ids.get("clutter-1") is None
     assert frame.received_s == pytest.approx(CLEAN.latency_s)
 
 
@@ -126,19 +126,19 @@ def test_ids_persist_while_in_view() -> None:
     settings = CameraSettings(long_sigma_fraction=0.01)  # so the readings tell the objects apart
     model = CameraModel(settings, np.random.default_rng(7))
     model.measure(0.0, objects)
-    ids = {o.id: model.track_id_of(o.id) for o in objects}
+    ids = {o.id: model._ids.get(o.id) for o in objects}
     assert len(set(ids.values())) == 4
     for k in range(1, 300):
         frame = model.measure(k * PERIOD_S, objects)
-        assert {o.id: model.track_id_of(o.id) for o in objects} == ids
+        assert {o.id: model._ids.get(o.id) for o in objects} == ids
         if frame is not None:
             for d in frame.detections:
                 truth = next(o for o in objects if ids[o.id] == d.track_id)
                 assert d.x_m == pytest.approx(truth.x_m - settings.mount_x_m, abs=3.0)
     # an object that leaves the view loses its id; a newcomer gets one not in use
     model.measure(300 * PERIOD_S, [*objects[:3], obj(x_m=60.0, obj_id="new")])
-    assert model.track_id_of("v3") is None
-    assert model.track_id_of("new") not in {ids["v0"], ids["v1"], ids["v2"]}
+    assert model._ids.get("v3") is None
+    assert model._ids.get("new") not in {ids["v0"], ids["v1"], ids["v2"]}
 
 
 def test_mount_offsets_shift_the_readings() -> None:

@@ -8,14 +8,13 @@ import pytest
 from acc_sumo.sensors.fusion import (
     DecisionFusion,
     FusionParams,
-    _assign,
-    fuse,
+    _nearest_in_gate,
+    _optimal_assignment,
     fuse_pair,
     gnn_assign,
-    keep_unmatched_radar,
     mahalanobis_sq,
-    pair_by_time,
 )
+from acc_sumo.sensors.fusion_paper import PaperRule
 from acc_sumo.sensors.types import Track
 
 
@@ -25,6 +24,10 @@ def radar(track_id: int, x: float, y: float, vx: float = 0.0, t: float = 0.0) ->
 
 def camera(track_id: int, x: float, y: float, vx: float = 0.0, t: float = 0.0) -> Track:
     return Track("camera", track_id, t, x, y, vx)
+
+
+def paper_fusion(params: FusionParams | None = None) -> DecisionFusion:
+    return DecisionFusion(PaperRule(params))
 
 
 # --- Eq. (6): Mahalanobis distance -----------------------------------------------------------
@@ -97,16 +100,24 @@ def test_gnn_empty(shape):
     assert gnn_assign(np.zeros(shape), gate=9.21) == []
 
 
-def test_plain_float_assignment_is_gnn_assign():
-    """The highway rule's plain-float path picks exactly the pairs of :func:`gnn_assign`,
-    ties, gated-out, NaN and infinite entries included."""
+def test_the_plain_float_path_picks_the_pairs_of_the_general_path():
+    """On one-row and one-column matrices, :func:`gnn_assign`'s plain-float path picks exactly
+    the pairs of its general (Hungarian) path, ties, gated-out, NaN and infinite entries
+    included; rows given as lists or as an array give the same pairs on every shape."""
     rng = np.random.default_rng(3)
     values = [0.5, 1.0, 1.0, 9.21, 9.22, 30.0, np.inf, np.nan]
-    shapes = [(0, 0), (0, 2), (2, 0), (1, 1), (1, 4), (4, 1), (2, 2), (3, 2), (2, 5)]
+    tiny = [(1, 1), (1, 4), (4, 1), (1, 2), (3, 1)]
+    for _ in range(300):
+        n, m = tiny[rng.integers(len(tiny))]
+        cost = rng.choice(values, size=(n, m))
+        general = _optimal_assignment(cost, 9.21)
+        assert _nearest_in_gate(cost.tolist(), 9.21) == general, cost
+        assert gnn_assign(cost, gate=9.21) == general, cost
+    shapes = [(0, 0), (0, 2), (2, 0), *tiny, (2, 2), (3, 2), (2, 5)]
     for _ in range(300):
         n, m = shapes[rng.integers(len(shapes))]
         cost = rng.choice(values, size=(n, m))
-        assert _assign(cost.tolist(), m, 9.21) == gnn_assign(cost, gate=9.21), cost
+        assert gnn_assign(cost.tolist(), 9.21) == gnn_assign(cost, gate=9.21), cost
 
 
 # --- Eq. (7) and Eq. (8) ----------------------------------------------------------------------
@@ -133,48 +144,50 @@ def test_fuse_pair_uses_the_paper_weights_exactly():
     ids=["in-box", "roadside", "beyond-20m", "x=0", "x=20", "y=-0.8"],
 )
 def test_eq8_unmatched_radar_kept_only_inside_safety_box(x, y, kept):
-    params = FusionParams()
-    assert keep_unmatched_radar(radar(1, x, y), params) is kept
+    rule = PaperRule(FusionParams())
+    assert rule.keep_unmatched_radar(radar(1, x, y)) is kept
     far_camera = camera(9, 40.0, -3.5)  # out of every gate: a camera-only object
-    objects = fuse([radar(1, x, y)], [far_camera], params)
+    objects = rule.fuse([radar(1, x, y)], [far_camera], 0.0, 20.0)
     assert [o.source for o in objects] == (["radar", "camera"] if kept else ["camera"])
     assert objects[-1].x_m == 40.0 and objects[-1].key == "c9"
 
 
 def test_out_of_gate_pair_outputs_camera_and_radar_by_eq8():
-    params = FusionParams()
+    rule = PaperRule()
     # dy = 3.2 m: D^2 = (3.2 / 0.7)^2 = 20.9 > 9.21, not the same object.
-    objects = fuse([radar(1, 10.0, 0.3)], [camera(2, 10.0, 3.5)], params)
+    objects = rule.fuse([radar(1, 10.0, 0.3)], [camera(2, 10.0, 3.5)], 0.0, 20.0)
     assert sorted(o.source for o in objects) == ["camera", "radar"]
-    objects = fuse([radar(1, 10.0, 2.5)], [camera(2, 10.0, 5.8)], params)
+    objects = rule.fuse([radar(1, 10.0, 2.5)], [camera(2, 10.0, 5.8)], 0.0, 20.0)
     assert [(o.source, o.y_m) for o in objects] == [("camera", 5.8)]
 
 
 def test_fuse_matches_each_object_and_keeps_ids():
-    params = FusionParams()
-    objects = fuse(
+    rule = PaperRule()
+    objects = rule.fuse(
         [radar(1, 30.0, 0.2), radar(2, 15.0, 3.6)],
         [camera(11, 15.5, 3.4), camera(10, 30.8, 0.0)],
-        params,
+        0.0,
+        20.0,
     )
     assert {(o.radar_id, o.camera_id) for o in objects} == {(1, 10), (2, 11)}
     assert all(o.source == "fused" for o in objects)
-    assert fuse([], [], params) == ()
+    assert rule.fuse([], [], 0.0, 20.0) == ()
 
 
 # --- time synchronisation ---------------------------------------------------------------------
 
 
-def test_pair_by_time_nearest_within_skew():
-    radar_times = [0.0, 0.05, 0.10, 0.15, 0.40]
-    camera_times = [0.01, 0.077, 0.143]
-    assert pair_by_time(radar_times, camera_times, 0.05) == [0, 1, 1, 2, None]
-    assert pair_by_time([0.0, 0.05], [], 0.05) == [None, None]
-    assert pair_by_time([0.05], [0.0, 0.1], 0.05) == [1]  # tie: the later camera cycle
+def test_camera_within_the_sync_skew_is_used_as_it_is():
+    fusion = paper_fusion()
+    fusion.update(0.95, None, (camera(5, 30.0, 0.0, -5.0, t=0.96),), 20.0)
+    target = fusion.update(1.0, (radar(1, 10.0, 0.4, -5.0, t=1.0),), None, 20.0)
+    # 0.04 s apart (< max_sync_skew_s): not extrapolated, so not matched with a radar 20 m nearer
+    assert [(o.source, o.x_m) for o in fusion.objects] == [("radar", 10.0), ("camera", 30.0)]
+    assert target is not None and target.track_id == "r1"
 
 
 def test_stale_camera_is_extrapolated_to_radar_time():
-    fusion = DecisionFusion(FusionParams())
+    fusion = paper_fusion()
     fusion.update(0.9, None, (camera(5, 30.0, 0.0, -5.0, t=0.9),), 20.0)
     target = fusion.update(1.0, (radar(1, 29.5, 0.4, -5.0, t=1.0),), None, 20.0)
     assert target is not None and target.track_id == "r1"
@@ -184,7 +197,7 @@ def test_stale_camera_is_extrapolated_to_radar_time():
 
 
 def test_camera_older_than_max_age_is_not_used():
-    fusion = DecisionFusion(FusionParams())
+    fusion = paper_fusion()
     fusion.update(0.5, None, (camera(5, 30.0, 0.0, t=0.5),), 20.0)
     # Radar alone at 30 m fails Eq. (8): nothing in path.
     assert fusion.update(1.0, (radar(1, 30.0, 0.0, t=1.0),), None, 20.0) is None
@@ -198,7 +211,7 @@ def test_camera_older_than_max_age_is_not_used():
 
 
 def test_target_is_nearest_in_path_object_ahead():
-    fusion = DecisionFusion(FusionParams())
+    fusion = paper_fusion()
     radar_tracks = (
         radar(1, 30.0, 0.2, -1.0),  # in path
         radar(2, 15.0, 3.5, 0.5),  # next lane, nearer
@@ -223,14 +236,14 @@ def test_target_is_nearest_in_path_object_ahead():
 
 
 def test_no_in_path_object_gives_none():
-    fusion = DecisionFusion(FusionParams())
+    fusion = paper_fusion()
     target = fusion.update(0.0, (radar(2, 15.0, 3.5),), (camera(11, 15.4, 3.3),), 20.0)
     assert target is None and len(fusion.objects) == 1
     assert fusion.update(0.05, (), (), 20.0) is None and fusion.objects == ()
 
 
 def test_nothing_new_returns_the_same_target():
-    fusion = DecisionFusion(FusionParams())
+    fusion = paper_fusion()
     first = fusion.update(0.0, (radar(1, 10.0, 0.0),), (), 20.0)
     assert first is not None
     assert fusion.update(0.02, None, None, 20.0) is first
@@ -238,7 +251,7 @@ def test_nothing_new_returns_the_same_target():
 
 def test_camera_only_target_when_radar_falls_silent():
     params = FusionParams()
-    fusion = DecisionFusion(params)
+    fusion = paper_fusion(params)
     fusion.update(0.0, (radar(1, 30.0, 0.0),), (camera(4, 30.5, 0.1),), 20.0)
     target = fusion.update(params.max_age_s + 0.05, None, (camera(4, 30.0, 0.1, t=0.3),), 20.0)
     assert target is not None and target.track_id == "c4" and target.gap_m == 30.0
@@ -263,7 +276,7 @@ def synthetic_lead(fusion: DecisionFusion, duration_s: float, a_lead: float, t0:
 
 def test_acceleration_estimate_converges_to_constant_deceleration():
     params = FusionParams()
-    fusion = DecisionFusion(params)
+    fusion = paper_fusion(params)
     targets = dict(synthetic_lead(fusion, 2.0, a_lead=-3.0))
     assert all(target is not None and target.track_id == "r1" for target in targets.values())
     assert targets[0.0].a_lead_mps2 == 0.0  # first sight
@@ -273,7 +286,7 @@ def test_acceleration_estimate_converges_to_constant_deceleration():
 
 
 def test_target_switch_resets_acceleration_estimate():
-    fusion = DecisionFusion(FusionParams())
+    fusion = paper_fusion()
     *_, (_, target) = synthetic_lead(fusion, 1.5, a_lead=-3.0)
     assert target is not None and target.a_lead_mps2 < -2.8
     # A car cuts in 12 m ahead at constant speed: new key, estimate restarts at 0 and stays there.
@@ -285,7 +298,7 @@ def test_target_switch_resets_acceleration_estimate():
 
 
 def test_reset_forgets_everything():
-    fusion = DecisionFusion(FusionParams())
+    fusion = paper_fusion()
     fusion.update(0.0, (radar(1, 10.0, 0.0),), None, 20.0)
     fusion.reset()
     assert fusion.objects == () and fusion.target is None

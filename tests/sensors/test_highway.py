@@ -1,6 +1,7 @@
 """The highway fusion rule block by block (no SUMO): limits at range, no lateral extrapolation,
 gates at range and by speed, radar-only confirmation, camera duplicates, the plausibility
-guard; and the two phantom-braking mechanisms of issue 10, replayed on synthetic tracks."""
+guard; and the two phantom-braking mechanisms it removes (docs/decisions.md, "The highway
+fusion rule"), replayed on synthetic tracks."""
 
 from __future__ import annotations
 
@@ -11,10 +12,11 @@ import numpy as np
 import pytest
 
 from acc_sumo.sensors.camera import CameraModel
-from acc_sumo.sensors.fusion import DecisionFusion, FusionParams, fuse_highway, gate_cost
+from acc_sumo.sensors.fusion import DecisionFusion, FusionParams
+from acc_sumo.sensors.fusion_paper import PaperRule
 from acc_sumo.sensors.highway import (
-    STEP_NOISE_MULTIPLE,
     HighwayParams,
+    HighwayRule,
     RadarConfirmation,
     TargetGuard,
     camera_step_noise,
@@ -32,6 +34,10 @@ HIGHWAY = HighwayParams.from_sensors(RADAR, CAMERA)
 V_EGO = 24.0
 
 
+def highway_rule() -> HighwayRule:
+    return HighwayRule(FusionParams(), HIGHWAY)
+
+
 def radar(track_id: int, x: float, y: float, vx: float = 0.0, t: float = 0.0, **kw) -> Track:
     return Track("radar", track_id, t, x, y, vx, **kw)
 
@@ -41,14 +47,11 @@ def camera(track_id: int, x: float, y: float, vx: float = 0.0, t: float = 0.0) -
 
 
 def highway_chain(sensor: str, settings, **changes) -> PreprocessParams:
-    noise = radar_step_noise(settings) if sensor == "radar" else camera_step_noise(settings)
     return PreprocessParams(
         period_s=settings.period_s,
         mount_x_m=settings.mount_x_m,
         drop_empty=sensor == "radar",
-        lateral_rate=False,
-        step_noise_multiple=STEP_NOISE_MULTIPLE,
-        **{**noise, **changes},
+        **{**highway_rule().preprocess_fields(sensor, settings), "lateral_rate": False, **changes},
     )
 
 
@@ -154,17 +157,16 @@ def test_bridging_holds_the_lateral_position_under_the_highway_rule():
 def test_a_stationary_pole_is_never_paired_with_a_moving_car():
     pole = radar(229, 26.4, -1.7, vx=-23.9)
     car = camera(132, 27.4, 0.05, vx=0.2)
-    params = FusionParams(highway=HIGHWAY)
-    assert math.isinf(gate_cost([pole], [car], params)[0, 0])
+    assert math.isinf(highway_rule().gate_costs([pole], [car])[0][0])
     # the paper's Eq. (6) pairs them: D^2 = 1^2 / 1 + 1.75^2 / 0.49 = 7.2 < 9.21
-    assert gate_cost([pole], [car], FusionParams())[0, 0] < 9.21
+    assert PaperRule().gate_costs([pole], [car])[0, 0] < 9.21
 
 
 def test_the_gate_grows_with_the_cameras_range_error():
     # a camera 3 m short at 28 m (2 sigma of its 5 % error): the paper's gate rejects the pair
     lead, short = radar(1, 28.1, -0.7, vx=0.1), camera(92, 25.1, 0.05, vx=-1.0)
-    assert gate_cost([lead], [short], FusionParams())[0, 0] > 9.21
-    assert gate_cost([lead], [short], FusionParams(highway=HIGHWAY))[0, 0] < 9.21
+    assert PaperRule().gate_costs([lead], [short])[0, 0] > 9.21
+    assert highway_rule().gate_costs([lead], [short])[0][0] < 9.21
 
 
 # --- point 4: radar-only confirmation ----------------------------------------------------------
@@ -210,48 +212,45 @@ def test_the_lateral_filter_weighs_near_readings_more():
     assert confirmation.evidence[5].y_m == before  # a bridged cycle is not a reading
 
 
-def test_fuse_highway_keeps_confirmed_radar_only_tracks_in_the_corridor_at_any_range():
-    params = FusionParams(highway=HIGHWAY)
+def test_the_highway_rule_keeps_confirmed_radar_only_tracks_in_the_corridor_at_any_range():
     tracks = [radar(1, 160.0, 0.2, -V_EGO), radar(2, 160.0, -3.0, -V_EGO), radar(3, 150.0, 0.1, -4)]
-    confirmation = RadarConfirmation(HIGHWAY)
-    for k in range(10):
+    rule = highway_rule()
+    assert rule.fuse(tracks, (), 0.0, V_EGO) == ()  # unconfirmed: nothing
+    for k in range(1, 10):
         shifted = [dataclasses.replace(t, t_s=0.05 * k) for t in tracks]
-        evidence = confirmation.update(0.05 * k, shifted, V_EGO)
-    objects = fuse_highway(tracks, (), params, evidence)
+        objects = rule.fuse(shifted, (), 0.05 * k, V_EGO)
     assert {o.key for o in objects} == {"r1", "r3"}
     assert all(o.source == "radar" for o in objects)
-    assert fuse_highway(tracks, (), params, {}) == ()  # unconfirmed: nothing
 
 
 # --- point 5: camera duplicates ---------------------------------------------------------------
 
 
 def test_a_second_camera_track_of_the_fused_car_is_not_output():
-    params = FusionParams(highway=HIGHWAY)
-    objects = fuse_highway(
+    objects = highway_rule().fuse(
         [radar(131, 28.0, -0.8, 0.0)],
         [camera(131, 28.3, 0.1, 0.7), camera(132, 27.4, 0.05, 0.2)],
-        params,
+        0.0,
+        V_EGO,
     )
     assert [(o.source, o.key) for o in objects] == [("fused", "r131")]
     person = camera(140, 27.0, -2.5, 0.0)  # beside the car: another object
-    objects = fuse_highway([radar(131, 28.0, -0.8, 0.0)], [camera(131, 28.3, 0.1), person], params)
+    cameras = [camera(131, 28.3, 0.1), person]
+    objects = highway_rule().fuse([radar(131, 28.0, -0.8, 0.0)], cameras, 0.0, V_EGO)
     assert [o.key for o in objects] == ["r131", "c140"]
 
 
 def test_a_camera_track_split_from_a_radar_only_track_by_the_gate_is_its_duplicate():
-    params = FusionParams(highway=HIGHWAY)
+    rule = highway_rule()
     lead_radar = radar(1, 30.0, 1.0, 0.0)
-    confirmation = RadarConfirmation(HIGHWAY)
     for k in range(5):
-        evidence = confirmation.update(
-            0.05 * k, [dataclasses.replace(lead_radar, t_s=0.05 * k)], 24
-        )
+        rule.fuse([dataclasses.replace(lead_radar, t_s=0.05 * k)], (), 0.05 * k, 24)
     short = camera(1, 24.0, -0.1, 0.3)  # 6 m short: D^2 = 13.5, out of the Eq. (6) gate
-    assert gate_cost([lead_radar], [short], params)[0, 0] > params.gate_threshold
+    assert rule.gate_costs([lead_radar], [short])[0][0] > rule.params.gate_threshold
     beside = camera(2, 26.0, -3.4, 0.0)  # a car in the next lane
     faster = camera(3, 29.0, 0.8, 8.0)  # outside the speed gate: another body
-    objects = fuse_highway([lead_radar], [short, beside, faster], params, evidence)
+    lead_now = dataclasses.replace(lead_radar, t_s=0.25)
+    objects = rule.fuse([lead_now], [short, beside, faster], 0.25, 24)
     assert [(o.source, o.key) for o in objects] == [
         ("radar", "r1"),
         ("camera", "c2"),
@@ -293,7 +292,7 @@ def test_replay_a_camera_reading_the_lead_short_is_not_a_second_car_566_s():
     second, nearer car: after 3 consistent cycles the guard handed it over, 23.4 m ahead, and
     the MPC braked at -2.05 m/s^2. It lies within 4 sigma of the unmatched radar track on each
     axis and is dropped as its duplicate; the radar's range stays the target."""
-    fusion = DecisionFusion(FusionParams(highway=HIGHWAY))
+    fusion = DecisionFusion(highway_rule())
     targets, camera_only = [], 0
     for k, (x, y, vx, dt_camera, x_c, y_c, vx_c) in enumerate(LEAD_SHORT_566_S):
         t = 0.05 * k
@@ -371,7 +370,7 @@ def test_a_new_object_appearing_nearer_waits_and_a_vanished_target_coasts():
     assert [key for key, *_ in out[6:]] == ["r1", "r1", None, None]  # 0.15 s of coasting
 
 
-# --- the two phantom-braking mechanisms of issue 10, replayed -------------------------------
+# --- the two phantom-braking mechanisms the rule removes, replayed --------------------------
 
 
 def test_replay_a_pole_paired_with_a_duplicate_camera_track_240_s():
@@ -381,9 +380,9 @@ def test_replay_a_pole_paired_with_a_duplicate_camera_track_240_s():
     pole with c132 and handed over a stationary target 25.4 m ahead."""
     radar_tracks = (radar(131, 27.96, -0.84, 0.04, t=1.0), radar(229, 26.42, -1.67, -23.89, t=1.0))
     camera_tracks = (camera(131, 28.29, 0.14, 0.71, t=1.0), camera(132, 27.42, 0.05, 0.16, t=1.0))
-    paper = DecisionFusion(FusionParams()).update(1.0, radar_tracks, camera_tracks, 23.87)
+    paper = DecisionFusion(PaperRule()).update(1.0, radar_tracks, camera_tracks, 23.87)
     assert paper is not None and paper.track_id == "r229" and paper.v_lead_mps < 1.0
-    fusion = DecisionFusion(FusionParams(highway=HIGHWAY))
+    fusion = DecisionFusion(highway_rule())
     target = fusion.update(1.0, radar_tracks, camera_tracks, 23.87)
     assert target is not None and target.track_id == "r131"
     assert target.v_lead_mps == pytest.approx(23.91, abs=0.05)
@@ -403,10 +402,10 @@ def test_replay_a_bridged_pole_walking_into_the_lane_12_s():
             chain.update(0.05 * k, SensorFrame("radar", 0.05 * k, 0.05 * k, (detection,)))
         for k in range(8, 12):
             (outputs[lateral_rate],) = chain.update(0.05 * k, None)
-    paper = DecisionFusion(FusionParams()).update(0.6, (outputs[True],), (), V_EGO)
+    paper = DecisionFusion(PaperRule()).update(0.6, (outputs[True],), (), V_EGO)
     assert paper is not None and paper.gap_m < 20.0 and paper.v_lead_mps < 0.5
     assert outputs[False].y_m == pytest.approx(-2.9 + 0.22 * 7)  # held at its last reading
-    highway = DecisionFusion(FusionParams(highway=HIGHWAY))
+    highway = DecisionFusion(highway_rule())
     assert highway.update(0.6, (outputs[False],), (), V_EGO) is None
 
 

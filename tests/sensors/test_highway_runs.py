@@ -1,4 +1,5 @@
-"""The default (highway) perception in real SUMO runs: what a highway ACC must see (issue 10).
+"""The default (highway) perception in real SUMO runs: what a highway ACC must see
+(docs/decisions.md, "The highway fusion rule").
 
 Each scenario is built in code; the numbers they check are stated in the test names. With the
 paper's Eq. (8) as the only rule, every one of them failed: a stopped car became the target at
@@ -19,9 +20,9 @@ from acc_sumo.scenario import load_scenario, parse_scenario
 from acc_sumo.simulation import SimulationSettings, run_scenario
 
 HIGHWAY_CONTROLLERS = ["constant", "dynamic"]
-"""The MPCs, which issue 10 requires to pass with the default sensors."""
+"""The MPCs, which must pass with the default sensors."""
 REQUIRED_RANGE_M = 120.0
-"""Issue 10: a car in the ego's lane is a valid fused target at 120 m or more (ESR: 174 m)."""
+"""A car in the ego's lane is a valid fused target at 120 m or more (ESR: 174 m)."""
 ACQUISITION_STEPS = 10
 """Steps (0.5 s) a target present at t = 0 may take to be confirmed: 5 radar cycles of
 validity plus the sensors' latency."""

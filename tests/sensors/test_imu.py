@@ -1,4 +1,4 @@
-"""The host IMU (issue 14, item 3): noise statistics, bias, sample-and-hold, filter step
+"""The host IMU: noise statistics, bias, sample-and-hold, filter step
 response, determinism per seed, and the measured jerk in a closed-loop run."""
 
 from __future__ import annotations
@@ -49,8 +49,8 @@ def test_bias_is_constant_within_a_run_and_spread_over_seeds() -> None:
     imu = Imu(settings, seed=5)
     readings = read_series(imu, np.full(100, -2.0))
     assert np.ptp(readings) == 0.0
-    assert readings[0] == pytest.approx(-2.0 + imu.bias_mps2)
-    biases = [Imu(settings, seed=s).bias_mps2 for s in range(400)]
+    assert readings[0] == pytest.approx(-2.0 + imu._bias)
+    biases = [Imu(settings, seed=s)._bias for s in range(400)]
     assert np.mean(biases) == pytest.approx(0.0, abs=4 * 0.02 / 20)
     assert np.std(biases) == pytest.approx(0.02, rel=0.1)
 

@@ -7,7 +7,8 @@ from shipped_runs import SCENARIOS, SHIPPED, shipped_run
 
 from acc_sumo.cli import main
 from acc_sumo.scenario import load_scenario, parse_scenario
-from acc_sumo.sensors.perception import FusedPerception
+from acc_sumo.sensors.perception import FUSION_RULE_FACTORIES, FusedPerception
+from acc_sumo.sensors.settings import FUSION_RULES
 from acc_sumo.signals import HostState, TrafficTruth
 from acc_sumo.simulation import SimulationSettings, run_scenario
 
@@ -106,7 +107,11 @@ def test_fusion_figure_command(tmp_path, capsys):
     assert "fused_lat_rmse_m" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("rule", ["highway", "paper"])
+def test_every_fusion_rule_name_has_a_rule():
+    assert sorted(FUSION_RULE_FACTORIES) == sorted(FUSION_RULES)
+
+
+@pytest.mark.parametrize("rule", FUSION_RULES)
 def test_roadside_clutter_never_becomes_a_target(rule):
     """Poles every 40 m beside the road reach the radar, and neither rule makes them a target:
     Eq. (8) drops unmatched radar beyond 20 m, the highway rule confirms a never-moving track

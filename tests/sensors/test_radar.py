@@ -31,6 +31,13 @@ CLEAN = RadarSettings(
 )
 
 
+def slot_of(model: RadarModel, object_id: str) -> int | None:
+    """The slot the radar's tracker gives a truth object (the model's own state: a real radar
+    does not say which object a slot holds)."""
+    track = model._tracks.get(object_id)
+    return None if track is None else track.slot
+
+
 def lead(
     x_m: float = 40.0, y_m: float = 0.0, vx_mps: float = -2.0, obj_id: str = "lead"
 ) -> SceneObject:
@@ -101,7 +108,7 @@ def test_lateral_wander_is_slow_with_the_configured_spread() -> None:
     for k in range(400):
         frame = model.measure(k * PERIOD_S, objects)
         for o in objects:
-            slot = model.track_id_of(o.id)
+            slot = slot_of(model, o.id)
             by_object[o.id].append(frame.detections[slot - 1].y_m - o.y_m)
     wander = np.array(list(by_object.values()))  # objects x cycles
     assert np.std(wander) == pytest.approx(settings.lateral_bias_sigma_m, rel=0.15)
@@ -127,7 +134,7 @@ def wander_spread(width_m: float, reference_m: float) -> float:
     errors = []
     for k in range(400):
         frame = model.measure(k * PERIOD_S, objects)
-        errors += [frame.detections[model.track_id_of(o.id) - 1].y_m for o in objects]
+        errors += [frame.detections[slot_of(model, o.id) - 1].y_m for o in objects]
     return float(np.std(errors))
 
 
@@ -183,22 +190,22 @@ def test_ids_persist_and_change_at_the_configured_rate() -> None:
     objects = [lead(x_m=20.0 + 10.0 * i, obj_id=f"v{i}") for i in range(5)]
     steady = RadarModel(CLEAN, np.random.default_rng(8))
     first = steady.measure(0.0, objects)
-    ids = {o.id: steady.track_id_of(o.id) for o in objects}
+    ids = {o.id: slot_of(steady, o.id) for o in objects}
     assert len(set(ids.values())) == 5
     for k in range(1, 200):
         frame = steady.measure(k * PERIOD_S, objects)
-        assert {o.id: steady.track_id_of(o.id) for o in objects} == ids
+        assert {o.id: slot_of(steady, o.id) for o in objects} == ids
         assert [d.track_id for d in occupied(frame)] == [d.track_id for d in occupied(first)]
 
     settings = dataclasses.replace(CLEAN, id_change_probability=0.01)
     model = RadarModel(settings, np.random.default_rng(9))
     n = 4000
     model.measure(0.0, objects)
-    previous = {o.id: model.track_id_of(o.id) for o in objects}
+    previous = {o.id: slot_of(model, o.id) for o in objects}
     changes = 0
     for k in range(1, n):
         frame = model.measure(k * PERIOD_S, objects)
-        now = {o.id: model.track_id_of(o.id) for o in objects}
+        now = {o.id: slot_of(model, o.id) for o in objects}
         changes += sum(now[key] != previous[key] for key in now)
         assert len(set(now.values())) == 5  # a new id is a free slot
         for o in objects:  # the object is reported in its (new) slot
@@ -212,9 +219,9 @@ def test_ids_persist_and_change_at_the_configured_rate() -> None:
 def test_an_object_that_leaves_the_coverage_loses_its_track() -> None:
     model = RadarModel(CLEAN, np.random.default_rng(10))
     model.measure(0.0, [lead(x_m=40.0)])
-    assert model.track_id_of("lead") is not None
+    assert slot_of(model, "lead") is not None
     frame = model.measure(PERIOD_S, [lead(x_m=200.0)])
-    assert model.track_id_of("lead") is None and not occupied(frame)
+    assert slot_of(model, "lead") is None and not occupied(frame)
 
 
 @pytest.mark.parametrize(
@@ -283,7 +290,7 @@ def test_reset_forgets_tracks() -> None:
     model = RadarModel(CLEAN, np.random.default_rng(15))
     model.measure(0.0, [lead()])
     model.reset()
-    assert model.track_id_of("lead") is None
+    assert slot_of(model, "lead") is None
 
 
 @pytest.mark.parametrize(

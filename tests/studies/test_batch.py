@@ -21,18 +21,22 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from acc_sumo.studies.batch import (
-    RESULTS_FILE,
-    RUNS_DIR,
-    TIMING_COLUMNS,
-    BatchError,
-    batch_main,
-    collect_results,
-    run_batch,
-    run_one,
-    summarize,
-)
+from acc_sumo.studies.batch import BatchError, batch_main, run_batch
+from acc_sumo.studies.batch.storage import RESULTS_FILE, RUNS_DIR, collect_results
+from acc_sumo.studies.batch.summary import summarize
+from acc_sumo.studies.batch.worker import run_one
 from acc_sumo.studies.sweep import RunSpec, load_sweep
+
+TIMING_COLUMNS: tuple[str, ...] = (
+    "wall_time_s",
+    "sim_wall_time_s",
+    "startup_s",
+    "peak_rss_mb",
+    "worker_pid",
+    "solve_time_median_us",
+    "solve_time_p99_us",
+)
+"""Columns of a row that measure the machine, not the run: they differ between repeats."""
 
 BASE_SCENARIO = {
     "title": "Short follow for batch tests",
@@ -113,6 +117,28 @@ def make_spec(
         timeout_s=timeout_s,
         params={"sample": 0, "grid_index": 0, "vehicles[0].speed_mps": lead_speed_mps},
     )
+
+
+def wait_for_session_end(session: int, timeout_s: float = 30.0) -> None:
+    """Wait until no live process of ``session`` is left (Linux ``/proc``; elsewhere at once).
+
+    A killed batch's forked workers share its open lock file, so the lock is free only once
+    the last of them has exited, a moment after the batch process itself."""
+    deadline = time.monotonic() + timeout_s
+    proc = Path("/proc")
+    while proc.is_dir() and time.monotonic() < deadline:
+        left = []
+        for entry in proc.iterdir():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except (OSError, IndexError):
+                continue
+            if fields[0] != "Z" and int(fields[3]) == session:
+                left.append(entry.name)
+        if not left:
+            return
+        time.sleep(0.05)
+    assert not proc.is_dir(), f"processes of session {session} still alive after {timeout_s} s"
 
 
 def metric_columns(results: pd.DataFrame) -> list[str]:
@@ -279,6 +305,7 @@ def test_killed_batch_resumes_with_every_run_once(sumo_cache, tmp_path) -> None:
         if child.poll() is None:
             os.killpg(child.pid, signal.SIGKILL)
         child.wait(timeout=30)
+        wait_for_session_end(child.pid)
     assert child.returncode == -signal.SIGKILL, "the batch finished before it was killed"
     survivors = {path.name: path.read_bytes() for path in runs.glob("*.json")}
     assert 4 <= len(survivors) < len(specs)

@@ -1,4 +1,5 @@
-"""``acc-sumo bench --loop``: every block of the closed loop timed against SUMO alone (issue 15).
+"""``acc-sumo bench --loop``: every block of the closed loop timed against SUMO alone
+(docs/performance.md).
 
 Correctness only (the JSON has every block, the numbers are consistent); no speed is asserted.
 """

@@ -9,8 +9,9 @@ import pandas as pd
 import pytest
 
 from acc_sumo.cli import main
-from acc_sumo.studies.calibrate import TERMS, choose, plan, score, term_error
-from acc_sumo.studies.paper import FIG8_MAX_SPEEDS_MPS, PAPER_FIG7, PAPER_TABLE3
+from acc_sumo.studies.calibrate import choose, plan
+from acc_sumo.studies.paper.reference import FIG8_MAX_SPEEDS_MPS, PAPER_FIG7, PAPER_TABLE3
+from acc_sumo.studies.paper.score import TERMS, score, term_error
 
 
 def printed(term) -> float:

@@ -97,17 +97,17 @@ def test_check_with_aeb_reports_each_maneuver_without_and_with_it(tmp_path, caps
 
 
 KNOWN_FAILURES = {("ncap_ad_stationary_130kmh", "constant", "min_gap_m")}
-"""Measured costs of the calibrated relaxation r = 0.25 (issue 14, ``CALIBRATED_RELAXATION``):
-the constant-weight MPC builds its braking up too late for the stationary car and stops 1.8 m
-behind it (criterion 2 m; 3.8 m with the literal r = 1, 3.2 m with ``--aeb``). Listed so that
-any other failure, or this one disappearing, fails the test."""
+"""The known cost of the calibrated relaxation (``CALIBRATED_RELAXATION``): the constant-weight
+MPC stops 1.8 m behind the stationary car, short of the 2 m criterion (see docs/decisions.md,
+"Calibrated relaxation coefficient r = 0.25").
+Listed so that any other failure, or this one disappearing, fails the test."""
 
 
 @pytest.mark.slow
 def test_the_mpcs_pass_every_shipped_maneuver_on_default_sensors(tmp_path):
-    """The whole suite (issue 10's done-criterion): both MPCs pass every maneuver with the
-    default highway fusion, except :data:`KNOWN_FAILURES`, which stop without a collision. The
-    LQR's failures (a braking lead) are its steady-state error and are not asserted here."""
+    """The whole suite: both MPCs pass every maneuver with the default highway fusion, except
+    :data:`KNOWN_FAILURES`, which stop without a collision. The LQR's failures (a braking lead)
+    are its steady-state error and are not asserted here."""
     out = tmp_path / "check"
     argv = ["check", str(SUITE), "--controllers", "constant,dynamic", "--out", str(out)]
     code = main([*argv, "--quiet"])

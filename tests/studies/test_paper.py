@@ -1,4 +1,7 @@
-"""``acc-sumo paper``: every figure and table written, claims judged on our numbers."""
+"""``acc-sumo paper``: every figure and table written, claims judged on our numbers.
+
+The tests on the written folder share one run of the whole command (about a minute): they are
+marked slow; the others write the report from hand-made numbers."""
 
 from __future__ import annotations
 
@@ -8,11 +11,12 @@ import re
 from pathlib import Path
 
 import pytest
+from test_repository_text import missing_documents
 
 from acc_sumo.cli import main
 from acc_sumo.metrics import PAPER_TABLE3_KEYS
-from acc_sumo.studies.paper import (
-    CLAIMS,
+from acc_sumo.studies.paper.claims import CLAIMS, judge, shown
+from acc_sumo.studies.paper.reference import (
     CONTROLLERS,
     FIG12_ROWS,
     FUSION_SOURCES,
@@ -20,12 +24,10 @@ from acc_sumo.studies.paper import (
     PAPER_FIG8,
     PAPER_TABLE3,
     TABLE3,
-    PaperRuns,
-    claims,
-    shown,
-    why_not,
-    write_report,
 )
+from acc_sumo.studies.paper.report import write_report
+from acc_sumo.studies.paper.run import PaperRuns
+from acc_sumo.studies.paper.why_not import why_not
 
 FIGURES = [
     "fig3_membership.png",
@@ -86,17 +88,19 @@ def paper_dir(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_a_users_files_are_kept(paper_dir):
     for name, text in USER_FILES.items():
         assert (paper_dir / name).read_text() == text, name
 
 
+@pytest.mark.slow
 def test_written_files_hold_no_absolute_path_and_cite_no_missing_file(paper_dir):
     for path in paper_dir.rglob("*"):
         if path.suffix in (".json", ".md", ".csv", ".toml"):
             text = path.read_text()
             assert str(paper_dir) not in text and str(Path.cwd()) not in text, path
-            assert "SPEC" not in text, path
+            assert not missing_documents(text), (path, missing_documents(text))
     metrics = read_json(paper_dir / "paper_fig7" / "lqr" / "metrics.json")
     assert metrics["scenario_file"] == "scenarios/cut_in/paper_fig7.toml"
 
@@ -106,11 +110,13 @@ def report_tables(paper_dir):
     return markdown_tables((paper_dir / "REPORT.md").read_text())
 
 
+@pytest.mark.slow
 def test_every_figure_is_a_png(paper_dir):
     for name in FIGURES:
         assert (paper_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stem", list(CASE_TABLES))
 def test_each_comparison_table_has_a_row_per_metric_and_a_column_per_controller(paper_dir, stem):
     tables = markdown_tables((paper_dir / stem / "comparison.md").read_text())
@@ -124,6 +130,7 @@ def test_each_comparison_table_has_a_row_per_metric_and_a_column_per_controller(
         assert cell.strip("*") == f"{gap:.3f}", (stem, controller)
 
 
+@pytest.mark.slow
 def test_claims_table_has_a_row_per_claim(report_tables, paper_dir):
     header, rows = table_under(report_tables, "The paper's claims")
     assert header == [
@@ -167,6 +174,7 @@ def test_claims_table_has_a_row_per_claim(report_tables, paper_dir):
     assert f"{reproduced} of {len(CLAIMS)} claims reproduced" in report
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stem", list(CASE_TABLES))
 def test_case_tables_set_our_numbers_beside_the_papers(report_tables, paper_dir, stem):
     heading, paper = CASE_TABLES[stem]
@@ -184,6 +192,7 @@ def test_case_tables_set_our_numbers_beside_the_papers(report_tables, paper_dir,
             assert cells[f"ours {c}"] == shown(ours[c].get(key)), (key, c)
 
 
+@pytest.mark.slow
 def test_fig12_and_fusion_tables(report_tables, paper_dir):
     header, rows = table_under(report_tables, "Fig. 12")
     assert header == ["metric", "[10,10,10]", "[10,10,25]"]
@@ -200,6 +209,7 @@ def test_fig12_and_fusion_tables(report_tables, paper_dir):
     ]
 
 
+@pytest.mark.slow
 def test_why_not_states_numbers_of_the_runs(paper_dir):
     report = (paper_dir / "REPORT.md").read_text()
     why = report.split("## Why not", 1)[1]
@@ -214,20 +224,25 @@ def test_why_not_states_numbers_of_the_runs(paper_dir):
         assert span in why
 
 
+def verdicts_on(**numbers):
+    """Every claim judged on ``numbers`` (case key -> run name -> metrics, fusion: metrics)."""
+    return [judge(claim, numbers) for claim in CLAIMS]
+
+
 def test_claims_follow_the_numbers_not_a_script():
     fig7 = {
         "lqr": {"min_gap_m": 8.0, "max_decel_mps2": -4.0},
         "constant": {"min_gap_m": 9.0, "max_decel_mps2": -4.5},
         "dynamic": {"min_gap_m": 10.0, "max_decel_mps2": -5.0},
     }
-    verdicts = claims(fig7, {}, {}, {}, {})
+    verdicts = verdicts_on(fig7=fig7)
     assert len(verdicts) == len(CLAIMS)
     assert [c.holds for c in verdicts[:2]] == [True, True]
     assert verdicts[0].evidence == "min gap: lqr 8, constant 9, dynamic 10 m"
     fig7["lqr"]["min_gap_m"] = 12.0
-    assert claims(fig7, {}, {}, {}, {})[0].holds is False
+    assert verdicts_on(fig7=fig7)[0].holds is False
     fig7["lqr"]["min_gap_m"] = 10.0  # a tie is not "the largest"
-    assert claims(fig7, {}, {}, {}, {})[0].holds is False
+    assert verdicts_on(fig7=fig7)[0].holds is False
     assert verdicts[2].holds is False and verdicts[2].evidence.endswith("no values m/s^2")
 
 
@@ -241,9 +256,9 @@ def test_fusion_claim_needs_all_three_checks():
         "radar_raw_lost_fraction": 0.1,
         "camera_raw_lost_fraction": 0.02,
     }
-    assert claims({}, {}, {}, {}, fusion)[-1].holds is True
+    assert verdicts_on(fusion=fusion)[-1].holds is True
     fusion["fused_lost_fraction"] = 0.05  # more lost frames than the raw camera
-    verdict = claims({}, {}, {}, {}, fusion)[-1]
+    verdict = verdicts_on(fusion=fusion)[-1]
     assert verdict.holds is False
     assert verdict.evidence.endswith("lost fraction: fused 0.05, radar_raw 0.1, camera_raw 0.02")
 

@@ -1,4 +1,4 @@
-"""Bring your own SUMO scenario ([sumo], issue 13): the user's network and traffic, the ego on a
+"""Bring your own SUMO scenario (``[sumo]``): the user's network and traffic, the ego on a
 route, gaps along the road (real SUMO through libsumo, no mocks)."""
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
-"""sumo-gui on a bring-your-own set-up: the ego (red) and the fused target (cyan) highlighted
-(issue 13). Needs Xvfb (CI installs it); skipped without it."""
+"""sumo-gui on a bring-your-own set-up: the ego (red) and the fused target (cyan) highlighted.
+Needs Xvfb (CI installs it); skipped without it."""
 
 from __future__ import annotations
 

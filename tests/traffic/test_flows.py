@@ -1,4 +1,4 @@
-"""Background traffic ([[flows]]) on the generated highway: SUMO's own vehicles (issue 13)."""
+"""Background traffic ([[flows]]) on the generated highway: SUMO's own vehicles."""
 
 from __future__ import annotations
 

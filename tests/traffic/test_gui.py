@@ -1,4 +1,4 @@
-"""sumo-gui smoke test: a run watched through TraCI writes its screenshots (issue 13).
+"""sumo-gui smoke test: a run watched through TraCI writes its screenshots.
 
 Needs an X server: the test starts Xvfb (CI installs it, `.ci/run`); without it the test is
 skipped and says so.

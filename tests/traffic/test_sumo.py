@@ -164,7 +164,7 @@ def _cut_in(gap_m: float, truck_speed_mps: float) -> dict:
 
 def test_a_lane_change_into_occupied_space_is_an_event_and_the_collision_names_the_truck():
     """A truck merging 10 m ahead at 10 m/s below the ego's speed takes the ego's space: the
-    scripted move still happens, and the bench reports it (issue 11)."""
+    scripted move still happens, and the trace and the metrics report it."""
     result = run_scenario(parse_scenario(_cut_in(10.0, 15.0)), SimulationSettings(sensors="ideal"))
     trace, metrics = result.trace, result.metrics
     assert metrics["lane_changes_into_occupied"] == 1

@@ -1,4 +1,4 @@
-"""SUMO's own outputs and SUMO's warnings reach the user (issue 13)."""
+"""SUMO's own outputs and SUMO's warnings reach the user."""
 
 from __future__ import annotations
 

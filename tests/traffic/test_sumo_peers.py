@@ -1,4 +1,4 @@
-"""SUMO's own car-following models as peers in the same harness (issue 13, first part)."""
+"""SUMO's own car-following models as peers in the same harness."""
 
 from __future__ import annotations
 

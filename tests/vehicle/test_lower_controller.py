@@ -1,5 +1,5 @@
 """LowerController: drive/brake switch (Eq. 29), feed-forward (Eq. 27-28), PID, and the closed
-lower loop against the first-order model K_L / (T_L s + 1) the MPC assumes (SPEC 3, 8)."""
+lower loop against the first-order model K_L / (T_L s + 1) the MPC assumes (Eq. 9-10)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from acc_sumo.vehicle.plant import ElectricVehiclePlant
 P = VehicleParams()
 ACT = ActuatorParams()
 DT_S = 0.05  # control period of the paper's upper and lower controllers (20 Hz)
-K_L, T_L = 0.98, 0.53  # SPEC 3, Eq. (9)-(10)
+K_L, T_L = 0.98, 0.53  # Eq. (9)-(10)
 
 
 def closed_loop(
@@ -212,13 +212,15 @@ def test_integrator_steps_with_the_timings_control_period():
     assert slow.torque_nm == pytest.approx(expected)
 
 
-# --- overshoot and the transit condition of the anti-windup (issue 14, item 4) -------------------
+# --- overshoot and the transit condition of the anti-windup ------------------------------------
 
-BEFORE_ISSUE_14 = (
+SATURATION_ONLY = (
     LowerControllerParams(anti_windup="limits"),
     dataclasses.replace(ACT, motor_time_constant_s=0.8),
 )
-"""The lower loop before issue 14: integrator frozen at the actuator limits only, tau_m = 0.8 s."""
+"""The lower loop without the transit condition: integrator frozen at the actuator limits only,
+tau_m = 0.8 s (see docs/decisions.md, "Anti-windup: conditional integration with a transit
+condition")."""
 SWITCHES = {
     "drive+1->brake-2": (lambda t, _v: 1.0 if t < 5.0 else -2.0, 15.0, 10.0, 5.0),
     "brake-2->drive+1": (lambda t, _v: -2.0 if t < 3.0 else 1.0, 20.0, 8.0, 3.0),
@@ -257,22 +259,22 @@ def test_steps_do_not_overshoot(amplitude_mps2: float) -> None:
 
 
 @pytest.mark.parametrize("amplitude_mps2", [0.5, 1.0, 2.0])
-def test_drive_steps_overshot_before_issue_14(amplitude_mps2: float) -> None:
+def test_drive_steps_overshoot_without_the_transit_condition(amplitude_mps2: float) -> None:
     """The overshoot test can fail: the loop as it was (integrator frozen only at the limits)
     overshoots drive steps by more than 20 % (it was about 24 %)."""
-    t, a = closed_loop_with(BEFORE_ISSUE_14, lambda _t, _v: amplitude_mps2, 15.0, 5.0)
+    t, a = closed_loop_with(SATURATION_ONLY, lambda _t, _v: amplitude_mps2, 15.0, 5.0)
     assert step_overshoot(t, a, 0.0, amplitude_mps2, 0.0) > 0.20
 
 
 @pytest.mark.parametrize("case", list(SWITCHES))
 def test_drive_brake_switches_do_not_overshoot(case: str) -> None:
-    """Across a drive/brake switch the new actuator's step is under 1 % overshoot; before
-    issue 14 the brake -> drive switch overshot by about 20 % of the 3 m/s^2 step."""
+    """Across a drive/brake switch the new actuator's step is under 1 % overshoot; without
+    the transit condition the brake -> drive switch overshoots by about 20 % of the 3 m/s^2 step."""
     a_des, v0, t_s, at_s = SWITCHES[case]
     before, after = a_des(0.0, v0), a_des(t_s, v0)
     t, a, _v, _act = closed_loop(a_des, v0, t_s)
     assert step_overshoot(t, a, before, after, at_s) < 0.01
-    t, a = closed_loop_with(BEFORE_ISSUE_14, a_des, v0, t_s)
+    t, a = closed_loop_with(SATURATION_ONLY, a_des, v0, t_s)
     assert step_overshoot(t, a, before, after, at_s) > (0.10 if after > 0 else 0.02)
 
 

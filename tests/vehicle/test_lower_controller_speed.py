@@ -1,4 +1,4 @@
-"""The lower controller's scalar inverse model is the one of ``dynamics`` to the bit (issue 15)."""
+"""The lower controller's scalar inverse model is the one of ``dynamics`` to the bit."""
 
 from __future__ import annotations
 

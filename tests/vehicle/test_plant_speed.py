@@ -1,4 +1,4 @@
-"""The plant's scalar force balance is the one of ``dynamics`` to the bit (issue 15)."""
+"""The plant's scalar force balance is the one of ``dynamics`` to the bit."""
 
 from __future__ import annotations
 

@@ -46,67 +46,23 @@ from typing import Any
 
 import pandas as pd
 
-from acc_sumo.studies.batch.executors import BatchReport, run_batch, run_dask, run_local
+from acc_sumo.studies.batch.executors import BatchReport, run_batch
 from acc_sumo.studies.batch.storage import (
-    IDENTITY_COLUMNS,
-    PARAM_PREFIX,
     RESULTS_FILE,
-    RETRIED_STATUSES,
     RUNS_DIR,
-    TRACES_DIR,
     BatchError,
     collect_results,
-    plan_runs,
     read_rows,
-    rows_table,
-    write_parquet_atomic,
-    write_row,
-    write_text_atomic,
 )
-from acc_sumo.studies.batch.summary import (
-    FIGURES_DIR,
-    INDEX_PARAMS,
-    SUMMARY_STATS,
-    summarize,
-    summary_markdown,
-    varied_parameters,
-    write_summary,
-)
-from acc_sumo.studies.batch.worker import STATUSES, TIMING_COLUMNS, run_one
+from acc_sumo.studies.batch.summary import write_summary
 from acc_sumo.studies.progress import Progress
 
 __all__ = [
-    "FIGURES_DIR",
-    "IDENTITY_COLUMNS",
-    "INDEX_PARAMS",
-    "PARAM_PREFIX",
-    "RESULTS_FILE",
-    "RETRIED_STATUSES",
-    "RUNS_DIR",
-    "STATUSES",
-    "SUMMARY_STATS",
-    "TIMING_COLUMNS",
-    "TRACES_DIR",
     "BatchError",
     "BatchInterrupted",
-    "BatchReport",
     "batch_main",
-    "collect_results",
-    "plan_runs",
-    "read_rows",
-    "rows_table",
     "run_batch",
-    "run_dask",
-    "run_local",
-    "run_one",
-    "summarize",
     "summarize_main",
-    "summary_markdown",
-    "varied_parameters",
-    "write_parquet_atomic",
-    "write_row",
-    "write_summary",
-    "write_text_atomic",
 ]
 
 

@@ -286,15 +286,13 @@ class _LocalPool:
 def start_method() -> str:
     """How local workers start: ``fork`` on Linux when it is safe, else ``spawn``.
 
-    A spawned worker starts a new interpreter and imports the whole stack (pydantic scenario
-    models, pandas, scipy, the controllers and sensors): about 1.5 s of a 2-core machine per
-    worker, paid again by each replacement, which kept 2 workers at 1.5-1.7x one on a sweep of
-    30 short runs. A forked worker is a copy of this process, which has imported all of that
-    already (:mod:`~acc_sumo.studies.batch.worker`), and is ready in milliseconds. Forking is
-    safe only while this process runs no SUMO simulation (libsumo's state would be shared) and
-    no other thread (a lock held by one would stay held in the copy); otherwise, and off Linux,
-    ``spawn``. A worker's runs are the same either way: each builds its scenario, controllers
-    and SUMO afresh."""
+    A forked worker is a copy of this process, which has imported the whole stack already
+    (:mod:`~acc_sumo.studies.batch.worker`), so it starts at once where a spawned one imports it
+    all again (see docs/decisions.md, "Local batch workers are forked"). Forking is safe only
+    while this process runs no SUMO simulation (libsumo's state would be shared) and no other
+    thread (a lock held by one would stay held in the copy); otherwise, and off Linux, ``spawn``.
+    A worker's runs are the same either way: each builds its scenario, controllers and SUMO
+    afresh."""
     if not sys.platform.startswith("linux") or threading.active_count() > 1:
         return "spawn"
     from acc_sumo.traffic import sumo

@@ -31,7 +31,6 @@ from acc_sumo.studies.batch.worker import STATUSES
 
 __all__ = [
     "FIGURES_DIR",
-    "INDEX_PARAMS",
     "SUMMARY_STATS",
     "column_units",
     "parameter_file_name",

@@ -32,16 +32,6 @@ if TYPE_CHECKING:
 
 STATUSES: tuple[str, ...] = ("ok", "failed", "timeout")
 """Status of a finished run: it ran to its end, it raised, or it hit its wall-clock limit."""
-TIMING_COLUMNS: tuple[str, ...] = (
-    "wall_time_s",
-    "sim_wall_time_s",
-    "startup_s",
-    "peak_rss_mb",
-    "worker_pid",
-    "solve_time_median_us",
-    "solve_time_p99_us",
-)
-"""Columns that measure the machine, not the run: they differ between repeats of one spec."""
 
 _SUMO_LOCK = threading.Lock()
 """libsumo holds one simulation per process: runs in one process take turns."""

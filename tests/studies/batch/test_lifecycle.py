@@ -22,14 +22,14 @@ import pandas as pd
 import pytest
 
 from acc_sumo.cli import main
-from acc_sumo.studies.batch import (
+from acc_sumo.studies.batch import run_batch, summarize_main
+from acc_sumo.studies.batch.storage import (
     RESULTS_FILE,
     RUNS_DIR,
-    run_batch,
-    summarize_main,
+    write_parquet_atomic,
     write_row,
+    write_text_atomic,
 )
-from acc_sumo.studies.batch.storage import write_parquet_atomic, write_text_atomic
 from acc_sumo.studies.sweep import load_sweep
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")

@@ -1,4 +1,4 @@
-"""The command line: outputs on disk, --help, and one clear line for every bad input."""
+"""``acc-sumo run``: outputs on disk, the summary, and one clear line for every bad input."""
 
 from __future__ import annotations
 
@@ -63,16 +63,6 @@ def test_run_writes_trace_and_metrics(tmp_path):
         assert key in metrics
     assert metrics["min_gap_m"] == pytest.approx(trace["gap_m"].min())
     assert (out / "scenario.toml").read_text() == (SCENARIOS / "cut_in/paper_fig7.toml").read_text()
-
-
-@pytest.mark.parametrize("argv", [["--help"], ["run", "--help"]], ids=["top", "run"])
-def test_help_explains_itself(argv, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(argv)
-    assert exit_info.value.code == 0
-    text = capsys.readouterr().out
-    assert "usage: acc-sumo" in text
-    assert ("--controller" in text) if argv[0] == "run" else ("run" in text)
 
 
 def _replace(old: str, new: str) -> str:
@@ -156,42 +146,6 @@ def test_exit_code_and_no_traceback_from_a_real_process(tmp_path):
     assert Path(tmp_path / "results").exists() is False
 
 
-def test_fuzzy_figures_command_writes_both_pngs(tmp_path, capsys):
-    assert main(["fuzzy-figures", "--out", str(tmp_path)]) == 0
-    for name in ("fuzzy_membership.png", "fuzzy_surfaces.png"):
-        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
-def test_compare_rejects_an_unknown_controller(capsys):
-    code = main(
-        [
-            "compare",
-            str(SCENARIOS / "cut_in/paper_fig7.toml"),
-            "--controllers",
-            "lqr,pid",
-            "--quiet",
-        ]
-    )
-    assert code == 2 and "pid" in capsys.readouterr().err
-
-
-def test_batch_bad_sweep_file_is_one_line(tmp_path, capsys):
-    sweep = tmp_path / "bad.toml"
-    sweep.write_text('title = "x"\nscenario = "nope.toml"\ncontrollers = ["lqr"]\n')
-    code = main(["batch", str(sweep), "--out", str(tmp_path / "out"), "--quiet"])
-    err = capsys.readouterr().err.strip()
-    assert code == 2 and len(err.splitlines()) == 1 and "bad.toml" in err and "scenario" in err
-
-
-def test_batch_refuses_a_used_folder_without_resume(tmp_path, capsys):
-    (tmp_path / "out" / "runs").mkdir(parents=True)
-    (tmp_path / "out" / "runs" / "0123456789abcdef.json").write_text("{}")
-    code = main(
-        ["batch", str(SCENARIOS / "sweeps/cut_in.toml"), "--out", str(tmp_path / "out"), "--quiet"]
-    )
-    assert code == 2 and "--resume" in capsys.readouterr().err
-
-
 @pytest.mark.parametrize("weights", ["nan,1,1", "inf,1,1", "1e308,1,1", "1,-1,1", "1,1"])
 def test_weights_that_would_break_the_qp_are_refused(weights, tmp_path, capsys):
     scenario = tmp_path / "s.toml"
@@ -200,13 +154,6 @@ def test_weights_that_would_break_the_qp_are_refused(weights, tmp_path, capsys):
         main(["run", str(scenario), "--controller", "constant", "--weights", weights])
     assert exit_info.value.code == 2
     assert "--weights" in capsys.readouterr().err
-
-
-def test_version_is_printed(capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(["--version"])
-    assert exit_info.value.code == 0
-    assert capsys.readouterr().out.startswith("acc-sumo ")
 
 
 def test_run_into_the_scenarios_own_folder(tmp_path, capsys):
@@ -231,14 +178,6 @@ def test_an_unusable_network_cache_is_one_line(tmp_path, capsys, monkeypatch):
     assert main(["run", str(scenario), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "cannot use the network cache" in err and err.count("\n") == 1
-
-
-@pytest.mark.parametrize("states", ["0", "-3", "many"])
-def test_bench_refuses_a_state_count_below_one(states, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(["bench", "--states", states])
-    assert exit_info.value.code == 2
-    assert "--states" in capsys.readouterr().err
 
 
 def test_run_says_what_ran_and_names_a_collision(tmp_path, capsys):

@@ -1,0 +1,196 @@
+"""The options several commands share, each defined once with one help text.
+
+Each ``add_*`` function takes the parser (or an argument group) and, where commands differ, the
+default; the commands call them in the order their ``--help`` lists the options.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from acc_sumo.cli.choices import (
+    AUTHORITY_PROFILES,
+    CONTROLLERS,
+    FOLLOW_LAWS,
+    SENSORS,
+    SOLVERS,
+    SUMO_PEERS,
+)
+from acc_sumo.cli.errors import UserInputError
+
+Parser = argparse._ActionsContainer
+"""A parser or one of its argument groups: both take ``add_argument``."""
+
+
+def positive_int(text: str) -> int:
+    """Parse a whole number >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def add_out(parser: Parser, default: str | None = None, *, computed: str | None = None) -> None:
+    """``--out DIR`` with a fixed ``default``, or one the command ``computed`` (named in the
+    help); with neither it is required."""
+    if default is not None:
+        parser.add_argument(
+            "--out", metavar="DIR", default=default, help="output folder (default: %(default)s)"
+        )
+    elif computed is not None:
+        parser.add_argument("--out", metavar="DIR", help=f"output folder (default: {computed})")
+    else:
+        parser.add_argument("--out", metavar="DIR", required=True, help="output folder")
+
+
+def add_force(parser: Parser) -> None:
+    """``--force``: lift the output-folder rule of :mod:`acc_sumo.studies.output`."""
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="write into DIR even if it holds files acc-sumo did not write there, or another "
+        "command's outputs (files of other names are kept)",
+    )
+
+
+def prepare_out_dir(
+    path: Path, command: str | None = None, force: bool = False, override: str = "--force"
+) -> Path:
+    """Create ``path`` and check it is writable, before any simulation time is spent.
+
+    With ``command``, the output-folder rule of :mod:`acc_sumo.studies.output` applies first: a
+    non-empty folder that ``command`` did not make is refused unless ``force`` (``override``
+    names the options that allow it, for the message), and a folder it makes is marked.
+    """
+    from acc_sumo.studies.output import FolderRefused, check_output_folder, mark_output_folder
+
+    if command is not None:
+        try:
+            check_output_folder(path, command, force)
+        except FolderRefused as refused:
+            raise UserInputError(
+                f"--out {path}: {refused}; choose a new or empty folder, or pass {override} to "
+                "write there anyway (files of other names are kept)"
+            ) from None
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+        if command is not None:
+            mark_output_folder(path, command)
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise UserInputError(f"--out {path}: cannot write there ({reason})") from None
+    return path
+
+
+def add_quiet(parser: Parser, *, summary: bool = False) -> None:
+    """``--quiet``: no progress bar (and, for a command that prints one, no ``summary``)."""
+    what = "no progress bar and no summary" if summary else "no progress bar"
+    parser.add_argument("--quiet", action="store_true", help=what)
+
+
+def add_controller(parser: Parser, default: str = "lqr", *, peers: bool = True) -> None:
+    """``--controller``: one of the paper's follow laws, or (with ``peers``) a SUMO model."""
+    text = (
+        "follow-mode (FC) upper controller: 'lqr' (Eq. 12), 'constant' (constant-weight MPC) or "
+        "'dynamic' (fuzzy-weight MPC)"
+    )
+    if peers:
+        names = ", ".join(f"'{peer}'" for peer in SUMO_PEERS)
+        text += (
+            f"; or a SUMO model driving the ego as a peer ({names}; no plant, no sensors; "
+            "[ego] sumo_model sets its parameters)"
+        )
+    parser.add_argument(
+        "--controller",
+        choices=list(CONTROLLERS if peers else FOLLOW_LAWS),
+        default=default,
+        help=f"{text} (default: %(default)s)",
+    )
+
+
+def add_controllers(parser: Parser) -> None:
+    """``--controllers a,b,c`` of the multi-run commands, checked by :func:`controller_list`."""
+    parser.add_argument(
+        "--controllers",
+        default="lqr,constant,dynamic",
+        help="comma-separated controllers (default: %(default)s)",
+    )
+
+
+def controller_list(text: str) -> list[str]:
+    """``--controllers a,b,c``, each a known controller."""
+    controllers = [c.strip() for c in text.split(",") if c.strip()]
+    unknown = sorted(set(controllers) - set(CONTROLLERS))
+    if unknown or not controllers:
+        raise UserInputError(
+            f"--controllers: unknown {', '.join(unknown) or '(none given)'}; "
+            f"choose from {', '.join(list(CONTROLLERS))}"
+        )
+    return controllers
+
+
+def add_sensors(parser: Parser) -> None:
+    """``--sensors``: fused radar + camera, or SUMO's truth."""
+    parser.add_argument(
+        "--sensors",
+        choices=SENSORS,
+        default="fusion",
+        help="perception: 'fusion' is radar + camera through preprocessing and decision-level "
+        "fusion ([sensors] fusion_rule: the highway rule by default, or the paper's Eq. 8); "
+        "'ideal' gives the controller SUMO's ground truth (default: %(default)s)",
+    )
+
+
+def add_solver(parser: Parser) -> None:
+    """``--solver``: the QP back-end of the MPC controllers."""
+    parser.add_argument(
+        "--solver",
+        choices=SOLVERS,
+        default=None,
+        help="QP back-end of the MPC controllers (default: the measured best)",
+    )
+
+
+def add_workers(parser: Parser) -> None:
+    """``--workers N``: the size of the local process pool."""
+    parser.add_argument(
+        "--workers",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="local worker processes (default: one per core)",
+    )
+
+
+def add_scenario_folder(parser: Parser) -> None:
+    """``--scenarios DIR``: where the paper's cases find the project's scenario files."""
+    parser.add_argument(
+        "--scenarios",
+        metavar="DIR",
+        default=None,
+        help="folder of the project's scenario files (default: ./scenarios)",
+    )
+
+
+def add_safety(parser: Parser) -> None:
+    """``--authority`` and ``--aeb`` (production behaviour; the paper presets have neither)."""
+    parser.add_argument(
+        "--authority",
+        choices=AUTHORITY_PROFILES,
+        default=None,
+        help="authority between upper and lower controller: 'paper' passes the demand on "
+        "(Eq. 20 lives inside the MPC), 'production' applies ISO 15622-style limits and raises "
+        "takeover requests (default: the scenario's [safety] table, else 'paper')",
+    )
+    parser.add_argument(
+        "--aeb",
+        action="store_true",
+        help="add the staged AEB layer (FCW, partial and full braking by time to collision)",
+    )
