@@ -35,6 +35,7 @@ from acc_sumo.faults.perception import FaultyPerception
 from acc_sumo.metrics import RunContext, run_metrics, sensing_metrics
 from acc_sumo.safety import AebParams, AuthorityParams, SafetyLayer
 from acc_sumo.scenario import Scenario
+from acc_sumo.scenario.profiles import DEFAULT_PROFILE, PROFILES, Profile, profile_settings
 from acc_sumo.sensors import PERCEPTIONS, Perception, make_perception
 from acc_sumo.sensors.ideal import InPathParams, in_path_vehicle
 from acc_sumo.sensors.imu import make_imu
@@ -73,8 +74,12 @@ class SimulationSettings:
     """``(Q_d, Q_v, Q_a)`` of the constant MPC instead of the preset's (``--weights``)."""
     plant_substep_s: float = 0.005
     """Plant integration step; the control period must be a multiple of it."""
-    limit_to_set_speed: bool = False
-    """Production behaviour: never exceed the set speed in follow mode (paper: False)."""
+    profile: str | None = None
+    """Run profile (``--profile``: ``paper`` or ``production``); ``None``: the scenario's
+    ``[safety] profile``, else ``production`` (:func:`resolve_profile`)."""
+    limit_to_set_speed: bool | None = None
+    """Never exceed the set speed in follow mode (``--limit-to-set-speed``); ``None``: the
+    profile's (``production``: on, ``paper``: off)."""
     vehicle: VehicleParams = field(default_factory=VehicleParams)
     """Host vehicle, Table 2."""
     actuators: ActuatorParams = field(default_factory=ActuatorParams)
@@ -86,10 +91,11 @@ class SimulationSettings:
     timeout_s: float | None = None
     """Wall-clock limit of one run; beyond it the run stops with :class:`RunTimeout`."""
     authority: str | None = None
-    """Authority profile (``--authority``: ``paper`` or ``production``); ``None``: the
-    scenario's ``[safety] authority``, else the preset's (``paper``)."""
+    """Authority (``--authority``: ``paper`` or ``production``), a finer override of the
+    profile's; ``None``: the scenario's ``[safety] authority``, else the profile's."""
     aeb: bool | None = None
-    """AEB layer on or off (``--aeb``); ``None``: the scenario's ``[safety] aeb``."""
+    """AEB layer on or off (``--aeb``); ``None``: the scenario's ``[safety] aeb``, else the
+    profile's."""
     sumo_outputs: SumoOutputs = field(default_factory=SumoOutputs)
     """SUMO's own outputs to write (``--sumo-output``: FCD, trip info, collisions)."""
     gui: GuiOptions | None = None
@@ -104,6 +110,8 @@ class SimulationSettings:
 
     def __post_init__(self) -> None:
         require_one_of(self, "sensors", SENSORS)
+        if self.profile is not None:
+            require_one_of(self, "profile", PROFILES)
 
     def preset(self, scenario: Scenario) -> ControllerPreset:
         """The scenario's controller preset, with :attr:`mpc` in place of its MPC if given."""
@@ -147,10 +155,32 @@ class RunResult:
         return paths
 
 
+def resolve_profile(scenario: Scenario, settings: SimulationSettings) -> Profile:
+    """The run's profile (``--profile`` > ``[safety] profile`` > ``production``) with the finer
+    overrides applied: each of authority, AEB and set-speed cap is the command line's, else the
+    scenario's ``[safety]`` key, else the profile's (docs/decisions.md, "Profiles: production
+    by default, paper pinned")."""
+    safety = scenario.safety
+    base = profile_settings(settings.profile or safety.profile or DEFAULT_PROFILE)
+    aeb = next(v for v in (settings.aeb, safety.aeb, base.aeb) if v is not None)
+    limit = settings.limit_to_set_speed
+    return replace(
+        base,
+        authority=settings.authority or safety.authority or base.authority,
+        aeb=aeb,
+        limit_to_set_speed=base.limit_to_set_speed if limit is None else limit,
+    )
+
+
 def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> UpperController:
-    """The upper controller for a scenario's preset and the chosen follow law."""
+    """The upper controller for a scenario's preset, the chosen follow law, the profile's
+    set-speed cap and, under a jerk-bounding authority, braking onto a new target unramped."""
     preset = settings.preset(scenario)
-    acc = replace(preset.acc, limit_to_set_speed=settings.limit_to_set_speed)
+    profile = resolve_profile(scenario, settings)
+    ramp = profile.authority == "paper"  # a jerk-bounding authority shapes braking itself
+    acc = replace(
+        preset.acc, limit_to_set_speed=profile.limit_to_set_speed, ramp_braking_onto_target=ramp
+    )
     options = FollowLawOptions(
         timing=settings.timing(scenario),
         solver=settings.solver,
@@ -161,13 +191,13 @@ def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> U
 
 
 def make_safety_layer(scenario: Scenario, settings: SimulationSettings) -> SafetyLayer:
-    """The authority profile (``--authority`` > ``[safety] authority`` > the preset's) and the
-    AEB (``--aeb`` or ``[safety] aeb``) of a run."""
-    preset = settings.preset(scenario)
-    profile = settings.authority or scenario.safety.authority or preset.authority
-    aeb = settings.aeb if settings.aeb is not None else scenario.safety.aeb
-    authority = AuthorityParams(profile=profile, paper_bounds_mps2=preset.mpc.u_bounds_mps2)
-    return SafetyLayer(authority, AebParams() if aeb else None, settings.timing(scenario))
+    """The authority and the AEB of the run's profile (:func:`resolve_profile`)."""
+    preset, profile = settings.preset(scenario), resolve_profile(scenario, settings)
+    authority = AuthorityParams(
+        profile=profile.authority, paper_bounds_mps2=preset.mpc.u_bounds_mps2
+    )
+    aeb = AebParams() if profile.aeb else None
+    return SafetyLayer(authority, aeb, settings.timing(scenario))
 
 
 class _RunLoop:
@@ -249,6 +279,7 @@ class _RunLoop:
             "ended_by": ended_by,
             "controller": settings.controller,
             "sensors": self.sensors,
+            "profile": resolve_profile(scenario, settings).name,
             "preset": scenario.preset,
             "scenario": scenario.title,
             "wall_time_s": wall_time_s,
@@ -267,8 +298,13 @@ class ClosedLoop(_RunLoop):
         timing = self.timing
         self.sensors = settings.sensors
         self.faults = FaultSchedule(tuple(Fault(**vars(f)) for f in scenario.faults))
+        horizon_s = resolve_profile(scenario, settings).cut_in_horizon_s  # cut-in anticipation
         self.perception: Perception = make_perception(
-            settings.sensors, scenario.sensors, scenario.seed, scenario.ego.width_m
+            settings.sensors,
+            scenario.sensors,
+            scenario.seed,
+            scenario.ego.width_m,
+            replace(self.in_path, cut_in_horizon_s=horizon_s),
         )
         if scenario.faults:
             self.perception = FaultyPerception(self.perception, self.faults, scenario.ego.width_m)

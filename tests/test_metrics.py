@@ -48,6 +48,10 @@ SIMULATION_ONLY_KEYS = {
     "invalid_input_steps",
     "stale_measurement_steps",
     "lost_targets",
+    "capability_limited_steps",
+    "likely_ghosts",
+    "target_jump_steps",
+    "solver_explicit_steps",
     "faults_injected",
 }
 """Keys with info that the blocks' counts (controller, safety layer, faults), not run_metrics,

@@ -14,8 +14,9 @@ from acc_sumo.controller.lqr import LqrParams, lqr_gain
 from acc_sumo.controller.model import FollowingModelParams
 from acc_sumo.controller.spacing import SpacingParams
 from acc_sumo.metrics import energy_metrics, limit_exceedance, mpc_bounds
-from acc_sumo.scenario import load_scenario, parse_scenario
-from acc_sumo.simulation import SimulationSettings, run_scenario
+from acc_sumo.scenario import Scenario, load_scenario, parse_scenario
+from acc_sumo.scenario.profiles import profile_settings
+from acc_sumo.simulation import SimulationSettings, resolve_profile, run_scenario
 from acc_sumo.vehicle.params import VehicleParams
 
 REQUIRED_COLUMNS = [
@@ -103,7 +104,9 @@ def test_stopped_target_host_creeps_up_and_stops_at_the_minimum_spacing():
 
 
 def test_stop_and_go_host_comes_to_rest_and_pulls_away():
-    trace = shipped_run("stop_and_go/lead_stop_and_go.toml").trace
+    """The paper's LQR as printed (the paper profile: no AEB to add margin)."""
+    scenario = load_scenario(SCENARIOS / "stop_and_go/lead_stop_and_go.toml")
+    trace = run_scenario(scenario, SimulationSettings(sensors="ideal", profile="paper")).trace
     stops = trace[(trace["t_s"] > 14) & (trace["t_s"] < 22)]
     assert stops["v_ego_mps"].min() < 0.05
     # the paper's LQR trails a braking lead by dd = -5.17 b (b = 1 m/s^2): it stops ~0.6 m short
@@ -199,3 +202,112 @@ def test_mode_switches_are_bumpless(path, controller, sensors):
     at_switch = step[switched]
     assert (at_switch <= limit).all(), at_switch.max()
     assert (step[trace["mode_transfer"] == 1] <= limit).all()
+
+
+# --------------------------------------------------------------------------------------------
+# Run profiles: --profile > [safety] profile > production
+
+PAPER_FILES = (
+    "cut_in/paper_fig7.toml",
+    "approach/paper_fig8.toml",
+    "experiment/paper_fig12.toml",
+    "stop_and_go/paper_table3.toml",
+)
+"""The scenario files that reproduce the paper: they pin the paper profile."""
+
+
+def _closing_in(profile: str | None = None) -> Scenario:
+    """3 s at 20 m/s, 15 m behind a car holding 15 m/s: the follow law asks about -4.9 m/s^2 at
+    once, beyond the ISO authority's -3.6 m/s^2 at this speed."""
+    data = {
+        "title": "closing in",
+        "duration_s": 3.0,
+        "ego": {"speed_mps": 20.0, "set_speed_mps": 25.0},
+        "vehicles": [{"id": "lead", "lane": 0, "gap_m": 15.0, "speed_mps": 15.0}],
+    }
+    if profile is not None:
+        data["safety"] = {"profile": profile}
+    return parse_scenario(data)
+
+
+@pytest.mark.parametrize(
+    ("pinned", "option", "expected"),
+    [
+        (None, None, "production"),
+        ("paper", None, "paper"),
+        ("paper", "production", "production"),
+        ("production", "paper", "paper"),
+    ],
+    ids=["default", "scenario", "command-line-over-paper", "command-line-over-production"],
+)
+def test_the_profile_is_the_command_lines_then_the_scenarios_then_production(
+    pinned, option, expected
+):
+    """Recorded in the metrics; production runs with the AEB (a count, not None) and the ISO
+    authority (it limits the hard braking demand), the paper profile with neither."""
+    settings = SimulationSettings(sensors="ideal", profile=option)
+    result = run_scenario(_closing_in(pinned), settings)
+    production = expected == "production"
+    assert result.metrics["profile"] == expected
+    assert (result.metrics["aeb_activations"] is not None) == production
+    assert bool(result.trace["authority_limited"].any()) == production
+
+
+@pytest.mark.parametrize("relative", PAPER_FILES)
+def test_the_paper_scenario_files_pin_the_paper_profile(relative):
+    scenario = load_scenario(SCENARIOS / relative)
+    assert scenario.safety.profile == "paper"
+    assert resolve_profile(scenario, SimulationSettings()) == profile_settings("paper")
+
+
+def test_a_paper_file_runs_in_the_paper_profile():
+    metrics = shipped_run("cut_in/paper_fig7.toml").metrics
+    assert metrics["profile"] == "paper" and metrics["aeb_activations"] is None
+
+
+def test_production_caps_the_follow_speed_at_the_set_speed_and_paper_does_not():
+    """Fig. 8's approach: the paper's follow mode passes the 30 m/s set speed on its way to the
+    slower car; ``--profile production`` (over the file's ``paper``) holds it, and so does the
+    finer ``--limit-to-set-speed`` in the paper profile."""
+    scenario = replace(load_scenario(SCENARIOS / "approach/paper_fig8.toml"), duration_s=10.0)
+    set_speed = scenario.ego.set_speed_mps
+
+    def max_speed(**settings) -> float:
+        return run_scenario(scenario, SimulationSettings(sensors="ideal", **settings)).metrics[
+            "max_speed_mps"
+        ]
+
+    assert max_speed() > set_speed + 2.0
+    assert max_speed(profile="production") <= set_speed + 0.1
+    assert max_speed(limit_to_set_speed=True) <= set_speed + 0.1
+
+
+def test_the_finer_overrides_change_one_setting_of_the_profile():
+    scenario = _closing_in()
+    resolved = resolve_profile(scenario, SimulationSettings(authority="paper", aeb=False))
+    production = profile_settings("production")
+    assert resolved == replace(production, authority="paper", aeb=False)
+    pinned = parse_scenario(
+        {
+            "title": "t",
+            "duration_s": 1.0,
+            "ego": {"speed_mps": 1.0, "set_speed_mps": 1.0},
+            "safety": {"profile": "paper", "aeb": True},
+        }
+    )
+    assert resolve_profile(pinned, SimulationSettings()) == replace(
+        profile_settings("paper"), aeb=True
+    )
+
+
+@pytest.mark.parametrize("profile", ["paper", "production"])
+def test_the_profiles_cut_in_horizon_reaches_the_perception(profile):
+    from acc_sumo.simulation import ClosedLoop
+
+    expected = profile_settings(profile).cut_in_horizon_s
+    scenario = _closing_in(profile)
+    ideal = ClosedLoop(scenario, SimulationSettings(sensors="ideal")).perception
+    fused = ClosedLoop(scenario, SimulationSettings(sensors="fusion")).perception
+    assert ideal.params.cut_in_horizon_s == expected
+    assert fused.fusion.params.cut_in_horizon_s == expected
+    assert (expected > 0.0) == (profile == "production")

@@ -7,7 +7,14 @@ import sys
 from pathlib import Path
 
 from acc_sumo.cli.errors import UserInputError
-from acc_sumo.cli.options import add_force, add_out, add_quiet, add_workers, prepare_out_dir
+from acc_sumo.cli.options import (
+    add_force,
+    add_out,
+    add_profile,
+    add_quiet,
+    add_workers,
+    prepare_out_dir,
+)
 
 EXIT_INTERRUPTED = 130
 """Exit code of a batch stopped by Ctrl-C (128 + SIGINT, as a shell reports it)."""
@@ -62,6 +69,7 @@ def _add_batch_parser(commands: argparse._SubParsersAction) -> None:
         action="store_true",
         help="also save every run's trace as DIR/traces/<key>.parquet",
     )
+    add_profile(batch)
     add_force(batch)
     add_quiet(batch)
     batch.set_defaults(handler=batch_command)
@@ -86,6 +94,7 @@ def batch_command(args: argparse.Namespace) -> int:
                 retry_failed=args.retry_failed,
                 traces=args.traces,
                 progress=progress,
+                profile=args.profile,
             )
         finally:
             if progress is not None:

@@ -54,7 +54,7 @@ def check_command(args: argparse.Namespace) -> int:
     controllers = controller_list(args.controllers)
     out = prepare_out_dir(Path(args.out), "check", args.force)
     progress = None if args.quiet else ProgressBar("check")
-    safety = SafetyChoice(args.authority, args.aeb)
+    safety = SafetyChoice(args.authority, args.aeb, args.profile)
     suite = Path(args.suite)
     try:
         return check_main(suite, controllers, out, args.sensors, args.workers, progress, safety)

@@ -21,3 +21,5 @@ SUMO_OUTPUTS: tuple[str, ...] = ("fcd", "tripinfo", "collisions")
 """``acc_sumo.traffic.options.SUMO_OUTPUTS``: SUMO's own outputs of ``--sumo-output``."""
 AUTHORITY_PROFILES: tuple[str, ...] = ("paper", "production")
 """``acc_sumo.safety.AUTHORITY_PROFILES``: the profiles of ``--authority``."""
+PROFILES: tuple[str, ...] = ("paper", "production")
+"""``acc_sumo.simulation.PROFILES``: the run profiles of ``--profile``."""

@@ -55,4 +55,5 @@ def compare_command(args: argparse.Namespace) -> int:
         solver=args.solver,
         progress=None if args.quiet else ProgressBar("compare"),
         safety=(args.authority, True if args.aeb else None),
+        profile=args.profile,
     )

@@ -13,6 +13,7 @@ from acc_sumo.cli.choices import (
     AUTHORITY_PROFILES,
     CONTROLLERS,
     FOLLOW_LAWS,
+    PROFILES,
     SENSORS,
     SOLVERS,
     SUMO_PEERS,
@@ -179,18 +180,35 @@ def add_scenario_folder(parser: Parser) -> None:
     )
 
 
+def add_profile(parser: Parser) -> None:
+    """``--profile``: the paper's laws as printed, or what a deployable ACC ships."""
+    parser.add_argument(
+        "--profile",
+        choices=PROFILES,
+        default=None,
+        help="'paper': the laws as printed (paper authority, no AEB, no set-speed cap, no "
+        "cut-in anticipation); 'production': ISO 15622 authority, the set-speed cap, the AEB and "
+        "cut-in anticipation; the bench's fail-safes act in both (default: the scenario's "
+        "[safety] profile, else 'production')",
+    )
+
+
 def add_safety(parser: Parser) -> None:
-    """``--authority`` and ``--aeb`` (production behaviour; the paper presets have neither)."""
+    """``--profile``, then ``--authority`` and ``--aeb``, finer overrides of the profile."""
+    add_profile(parser)
     parser.add_argument(
         "--authority",
         choices=AUTHORITY_PROFILES,
         default=None,
-        help="authority between upper and lower controller: 'paper' passes the demand on "
-        "(Eq. 20 lives inside the MPC), 'production' applies ISO 15622-style limits and raises "
-        "takeover requests (default: the scenario's [safety] table, else 'paper')",
+        help="authority between upper and lower controller, overriding the profile's: 'paper' "
+        "passes the demand on (Eq. 20 lives inside the MPC), 'production' applies ISO "
+        "15622-style limits and raises takeover requests (default: the scenario's [safety] "
+        "authority, else the profile's)",
     )
     parser.add_argument(
         "--aeb",
         action="store_true",
-        help="add the staged AEB layer (FCW, partial and full braking by time to collision)",
+        help="add the staged AEB layer (FCW, partial and full braking by enhanced time to "
+        "collision and required deceleration) to the paper profile; the production profile has "
+        "it on",
     )

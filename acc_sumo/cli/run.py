@@ -53,8 +53,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     run.add_argument(
         "--limit-to-set-speed",
         action="store_true",
-        help="production behaviour: never exceed the set speed while following "
-        "(the paper's FC mode may)",
+        help="never exceed the set speed while following (the paper's FC mode may): a switch "
+        "for the paper profile; the production profile has it on",
     )
     add_force(run)
     add_quiet(run, summary=True)
@@ -80,7 +80,8 @@ def run_command(args: argparse.Namespace) -> int:
         sensors=args.sensors,
         solver=args.solver,
         constant_weights=args.weights,
-        limit_to_set_speed=args.limit_to_set_speed,
+        profile=args.profile,
+        limit_to_set_speed=True if args.limit_to_set_speed else None,
         authority=args.authority,
         aeb=True if args.aeb else None,
         sumo_outputs=SumoOutputs(out, args.sumo_output),
@@ -138,7 +139,8 @@ def _print_summary(metrics: dict, out: Path) -> None:
 
     print(
         f"{metrics['scenario']}: controller {metrics['controller']}, sensors "
-        f"{metrics['sensors']}, preset {metrics['preset']}, {metrics['sim_time_s']:.2f} s "
+        f"{metrics['sensors']}, preset {metrics['preset']}, profile {metrics['profile']}, "
+        f"{metrics['sim_time_s']:.2f} s "
         f"simulated in {metrics['wall_time_s']:.2f} s"
     )
     if metrics["collision"]:

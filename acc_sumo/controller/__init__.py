@@ -61,7 +61,8 @@ def _dynamic_mpc(preset: ControllerPreset, options: FollowLawOptions) -> FollowL
 
 def _mpc(preset, options, weights, name) -> FollowLaw:
     backend = options.solver or DEFAULT_BACKEND
-    return MpcFollowLaw(preset.mpc, weights, backend, name, preset.model, options.timing)
+    fallback = LqrFollowLaw(preset.lqr, preset.model)  # the explicit law when both QPs fail
+    return MpcFollowLaw(preset.mpc, weights, backend, name, preset.model, options.timing, fallback)
 
 
 FOLLOW_LAWS: dict[str, Callable[[ControllerPreset, FollowLawOptions], FollowLaw]] = {

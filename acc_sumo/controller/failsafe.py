@@ -114,6 +114,10 @@ class FailSafe:
             return math.inf
         return 0.0
 
+    def forget_target(self) -> None:
+        """The last target was judged not real (a likely ghost): its end is no loss."""
+        self._last_target = None
+
     def follow_resumed(self) -> None:
         """A target is being followed again: the lost-target response ends."""
         self._lost_at_s = None

@@ -63,5 +63,5 @@ class LqrFollowLaw:
         """The LQR solves no QP: a ``qp_failure`` does not apply to it."""
 
     def counts(self) -> dict[str, int]:
-        """The LQR has no solver: it never fails and never holds."""
-        return {"solver_failures": 0, "solver_holds": 0}
+        """The LQR has no solver: it never fails, never falls back, never holds."""
+        return {"solver_failures": 0, "solver_explicit_steps": 0, "solver_holds": 0}

@@ -49,3 +49,8 @@ class ModeSwitch:
         ):
             self.mode = "cruise"
         return self.mode
+
+    def release(self) -> None:
+        """Back to cruise at once: the target that held follow mode is judged not real."""
+        self.mode = "cruise"
+        self._last_seen_s = None

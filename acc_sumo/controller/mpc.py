@@ -21,7 +21,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -374,8 +374,8 @@ class MpcStepResult:
     """Optimal slack ``eps`` per family (``dd, dv, du, u, v``); NaN on hold. The bound it
     relaxes moves by ``MpcParams.relaxation_scale(family) * eps`` in the constraint's unit."""
     status: str
-    """Solver status; ``a:..->b:..`` when back-end ``b`` replaced a failed ``a``; ``hold(..)``
-    when both failed."""
+    """Solver status; ``a:..->b:..`` when back-end ``b`` replaced a failed ``a``; when both
+    failed, ``lqr(..)`` (the explicit fallback decided) or ``hold(..)`` (none given)."""
     solve_time_s: float
     """Wall time of QP update + solve (both back-ends on a fallback)."""
     fallback: bool
@@ -383,6 +383,15 @@ class MpcStepResult:
 
 
 _NAN_SLACKS = dict.fromkeys(SLACK_FAMILIES, math.nan)
+
+
+class ExplicitLaw(Protocol):
+    """A follow law without a solver (the LQR): what decides a step both QP back-ends failed."""
+
+    name: str
+
+    def step(self, state: FollowState, a_des_previous_mps2: float) -> float:
+        """``a_des`` for ``state`` [m/s^2]."""
 
 
 class MpcFollowLaw:
@@ -394,9 +403,12 @@ class MpcFollowLaw:
 
     Fallback (a solver failure never stops the run): if the primary back-end raises or returns a
     non-optimal status, the other back-end (set up on demand from the current data) solves the same
-    QP; if that also fails, the law holds ``u(k) = u(k-1)`` (``du = 0``). Each step with a failed
-    primary increments ``failures`` (``holds`` counts the steps held); the log flags it with
-    ``solver_fallback = 1``. A back-end that raised is set up afresh on the next step.
+    QP; if that also fails, the explicit law ``fallback`` (the preset's LQR on the same state,
+    always available) decides the step, counted in ``explicit_steps``; only without one does the
+    law hold ``u(k) = u(k-1)`` (``du = 0``, counted in ``holds``), which lets the gap close
+    unanswered (docs/decisions.md, "Solver failure falls back to the LQR"). Each step with a
+    failed primary increments ``failures``; the log flags it with ``solver_fallback = 1``. A
+    back-end that raised is set up afresh on the next step.
 
     Default back-end DAQP, an active-set method exact by construction; OSQP, the solver the paper
     names, is the fallback (see docs/decisions.md, "DAQP as the default QP back-end, OSQP as
@@ -411,6 +423,7 @@ class MpcFollowLaw:
         name: str = "mpc",
         model: FollowingModelParams | None = None,
         timing: Timing | None = None,
+        fallback: ExplicitLaw | None = None,
     ) -> None:
         if backend not in BACKENDS:
             raise KeyError(f"unknown QP back-end {backend!r}; choose one of {sorted(BACKENDS)}")
@@ -420,8 +433,10 @@ class MpcFollowLaw:
         self.problem = MpcProblem(params, model, timing)
         self.model = self.problem.model
         self.backend_names = (backend, next(b for b in BACKENDS if b != backend))
+        self.fallback = fallback
         self.failures = 0
         self.holds = 0
+        self.explicit_steps = 0
         self.reset()
 
     def reset(self) -> None:
@@ -429,6 +444,7 @@ class MpcFollowLaw:
         self._backends: dict[str, QpBackend | None] = dict.fromkeys(self.backend_names)
         self.failures = 0
         self.holds = 0
+        self.explicit_steps = 0
         self.last: MpcStepResult | None = None
         self._forced_failure = False
         self._weights: tuple[float, float, float] = (math.nan, math.nan, math.nan)
@@ -468,6 +484,11 @@ class MpcFollowLaw:
             du0 = float(solution.x[self.problem.du_part][0])
             eps = solution.x[self.problem.eps_part]
             slacks = dict(zip(SLACK_FAMILIES, map(float, eps), strict=True))
+        elif self.fallback is not None:
+            self.explicit_steps += 1
+            u = self.fallback.step(state, a_des_previous_mps2)
+            du0, slacks = u - a_des_previous_mps2, dict(_NAN_SLACKS)
+            status = f"{self.fallback.name}({status})"
         else:
             self.holds += 1
             du0, slacks, status = 0.0, dict(_NAN_SLACKS), f"hold({status})"
@@ -499,5 +520,10 @@ class MpcFollowLaw:
             self._forced_failure = active
 
     def counts(self) -> dict[str, int]:
-        """Steps whose primary back-end failed, and steps held at ``u(k-1)``."""
-        return {"solver_failures": self.failures, "solver_holds": self.holds}
+        """Steps whose primary back-end failed, steps the explicit fallback decided, and steps
+        held at ``u(k-1)``."""
+        return {
+            "solver_failures": self.failures,
+            "solver_explicit_steps": self.explicit_steps,
+            "solver_holds": self.holds,
+        }

@@ -98,6 +98,7 @@ METRIC_INFO: dict[str, MetricInfo] = {
     "solver_fallbacks": MetricInfo("MPC solver fallbacks", "", "lower"),
     "solver_failures": MetricInfo("MPC solver failures", "", "lower"),
     "solver_holds": MetricInfo("MPC steps held at u(k-1) (both back-ends failed)", "", "lower"),
+    "solver_explicit_steps": MetricInfo("MPC steps on the LQR fallback (QP failed)", "", "lower"),
     # Safety layer, fail-safes and faults (counted by the loop's blocks, not by run_metrics).
     "steps_beyond_authority": MetricInfo("steps with the demand beyond authority", "", "lower"),
     "tor_events": MetricInfo("takeover requests", "", "lower"),
@@ -106,6 +107,11 @@ METRIC_INFO: dict[str, MetricInfo] = {
     "invalid_input_steps": MetricInfo("steps with a NaN/inf input (held)", "", "lower"),
     "stale_measurement_steps": MetricInfo("steps with a stale target (dropped)", "", "lower"),
     "lost_targets": MetricInfo("targets lost in the path (fail-safe)", "", "lower"),
+    "capability_limited_steps": MetricInfo(
+        "steps with the command capped at the vehicle's capability", "", "lower"
+    ),
+    "likely_ghosts": MetricInfo("vanished never-moving targets taken for ghosts", "", "lower"),
+    "target_jump_steps": MetricInfo("steps held after a near-to-far target jump", "", "lower"),
     "faults_injected": MetricInfo("faults injected", "", None),
     # Soft limits: the MPC plan's slack, and every controller's applied trajectory; units from
     # the soft-constraint table (du: change of u per control step).
@@ -147,6 +153,6 @@ METRIC_INFO: dict[str, MetricInfo] = {
 Covers what :func:`~acc_sumo.metrics.run.run_metrics` and
 :func:`~acc_sumo.metrics.perception.sensing_metrics` return, except bookkeeping numbers
 (``steps``, ``sim_time_s``, ``step_s``, ``mpc_steps``, ``sensing_reference_steps``,
-``collision_t_s``, ``collision_with``), plus the controller's ``solver_failures`` and
-``solver_holds``.
+``collision_t_s``, ``collision_with``), plus the blocks' counts (controller, fail-safes,
+safety layer, faults).
 """

@@ -7,8 +7,11 @@ Profiles:
 - ``production``: ISO 15622:2018-style limits, speed-dependent, interpolated linearly between
   5 and 20 m/s: acceleration at most 4 m/s^2 below 5 m/s and 2 m/s^2 above 20 m/s; deceleration
   at most 5 m/s^2 below 5 m/s and 3.5 m/s^2 above 20 m/s (ISO bounds the 2 s average; bounding
-  every step is stricter and keeps the average inside); jerk at most 5 m/s^3 below 5 m/s and
-  2.5 m/s^3 above 20 m/s (ISO bounds the 1 s average; again every step here).
+  every step keeps it inside without ever easing a braking still needed); jerk at most
+  5 m/s^3 below 5 m/s and 2.5 m/s^3 above 20 m/s averaged over 1 s, as ISO states it: the
+  command stays within ``jerk * 1 s`` of every command of the last second, so braking for a
+  cut-in starts at once instead of ramping from zero (docs/decisions.md, "Authority: jerk as a
+  1 s average").
 
 A takeover request is raised when the demand lies below the authority's deceleration limit
 for longer than :attr:`AuthorityParams.tor_after_s`: the driver (or an AEB) must act; it is
@@ -19,6 +22,7 @@ the takeover request").
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 from acc_sumo.checks import require
@@ -45,7 +49,11 @@ class AuthorityParams:
     decel_max_mps2: tuple[float, float] = (5.0, 3.5)
     """Largest deceleration (positive) at low and at high speed (m/s^2)."""
     jerk_max_mps3: tuple[float, float] = (5.0, 2.5)
-    """Largest rate of change of the command at low and at high speed (m/s^3)."""
+    """Largest rate of change of the command at low and at high speed (m/s^3), averaged over
+    :attr:`jerk_window_s`."""
+    jerk_window_s: float = 1.0
+    """ISO 15622's averaging time of the jerk: within any window this long the command changes
+    by at most ``jerk * jerk_window_s`` (s)."""
     tor_after_s: float = 0.5
     """Demand below the deceleration limit for this long raises a takeover request: long
     enough that one noisy step does not, short against a driver's ~1 s reaction time."""
@@ -54,6 +62,7 @@ class AuthorityParams:
         require(self.profile in AUTHORITY_PROFILES, self, "profile", f"one of {AUTHORITY_PROFILES}")
         require(self.low_speed_mps < self.high_speed_mps, self, "low_speed_mps", "< high_speed")
         require(self.tor_after_s >= 0.0, self, "tor_after_s", ">= 0")
+        require(self.jerk_window_s > 0.0, self, "jerk_window_s", "> 0")
 
     def _at(self, pair: tuple[float, float], v_mps: float) -> float:
         lo, hi = self.low_speed_mps, self.high_speed_mps
@@ -70,6 +79,10 @@ class AuthorityParams:
         """Largest rate of change of the command at ``v_mps`` (inf for ``paper``)."""
         return math.inf if self.profile == "paper" else self._at(self.jerk_max_mps3, v_mps)
 
+    def window_change_mps2(self, v_mps: float) -> float:
+        """Largest change of the command within one jerk window at ``v_mps``."""
+        return self.jerk_mps3(v_mps) * self.jerk_window_s
+
 
 class Authority:
     """The authority layer of one run: ``command(demand, v)`` -> what is passed on."""
@@ -80,7 +93,8 @@ class Authority:
         self.reset()
 
     def reset(self) -> None:
-        self._previous: float | None = None
+        steps = max(1, round(self.params.jerk_window_s / self.timing.step_s))
+        self._window: deque[float] = deque(maxlen=steps)  # the commands up to one window ago
         self._below_since_s: float | None = None
         self.tor = False
         self.limited = False
@@ -96,14 +110,13 @@ class Authority:
         self._update_tor(t_s, demand_mps2 < a_min)
         if self.params.profile == "paper":
             self.limited = False
-            self._previous = demand_mps2
             return demand_mps2
         command = min(max(demand_mps2, a_min), a_max)
-        if self._previous is not None:
-            step = self.params.jerk_mps3(v_mps) * self.timing.step_s
-            command = min(max(command, self._previous - step), self._previous + step)
+        if self._window:  # within the window's change of every command of the last window
+            change = self.params.window_change_mps2(v_mps)
+            command = min(max(command, max(self._window) - change), min(self._window) + change)
         self.limited = command != demand_mps2
-        self._previous = command
+        self._window.append(command)
         return command
 
     def _update_tor(self, t_s: float, below: bool) -> None:

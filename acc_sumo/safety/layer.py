@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from acc_sumo.safety.aeb import AebParams, EmergencyBraking
+from acc_sumo.safety.aeb import NOBODY, AebInput, AebParams, EmergencyBraking
 from acc_sumo.safety.authority import Authority, AuthorityParams
 from acc_sumo.signals import HostState, Timing, VehicleTruth
 
@@ -23,13 +23,13 @@ class SafetyLayer:
     def command(
         self, t_s: float, host: HostState, demand_mps2: float, nearest: VehicleTruth | None
     ) -> float:
-        """``nearest``: the road user nearest ahead in the ego's corridor (the AEB's input)."""
+        """``nearest``: the truth of the road user nearest ahead in the ego's corridor, the AEB's
+        own sensing path (its gap, speed and acceleration, delayed by the AEB's latency)."""
         command = self.authority.command(t_s, demand_mps2, host.v_mps)
         if self.aeb is None:
             return command
-        gap = nearest.gap_m if nearest is not None else float("inf")
-        closing = host.v_mps - nearest.v_mps if nearest is not None else 0.0
-        return self.aeb.command(t_s, command, gap, closing, host.v_mps)
+        seen = NOBODY if nearest is None else AebInput(nearest.gap_m, nearest.v_mps, nearest.a_mps2)
+        return self.aeb.command(t_s, command, seen, host.v_mps, host.a_mps2)
 
     def log(self) -> dict[str, int]:
         aeb = self.aeb.log() if self.aeb is not None else {"aeb_stage": 0}

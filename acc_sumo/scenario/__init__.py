@@ -3,8 +3,9 @@
 ``spec`` holds the scenario model (the file format) and ``road_users`` the models of its road
 and traffic; ``vocabulary`` the error and the key types they share, ``limits`` where the file
 draws its lines, ``settings_models`` the ``[sensors]`` tables, ``cross_checks`` the checks that
-need several keys. ``load`` reads and words problems, ``schema`` writes the JSON Schema of the
-scenario and sweep files (``sweep_file``), ``sumo_setup`` reads a user's own SUMO files.
+need several keys, ``profiles`` the run profiles that ``[safety] profile`` names. ``load``
+reads and words problems, ``schema`` writes the JSON Schema of the scenario and sweep files
+(``sweep_file``), ``sumo_setup`` reads a user's own SUMO files.
 """
 
 from acc_sumo.scenario.load import load_scenario, parse_scenario

@@ -29,6 +29,8 @@ Format (all lengths in metres, speeds in m/s, times in seconds)::
     lane_changes = [{ at_s = 7.0, to_lane = 0, duration_s = 1.5 }]
     [[pedestrians]]                  # zero or more
     [sensors]                        # optional, [sensors.radar], [sensors.camera], [sensors.imu]
+    [safety]                         # optional
+    profile = "paper"                # or "production" (the default); authority, aeb override it
     [sumo]                           # optional: the user's own SUMO set-up instead of [road]
     config = "x.sumocfg"             # or net = "x.net.xml" + routes = ["x.rou.xml"]
     # with [sumo], [ego] takes route = [edge ids], depart_s, depart_lane, depart_pos_m
@@ -55,6 +57,7 @@ from acc_sumo.faults.schedule import FAULT_KINDS, MAGNITUDE_KINDS
 from acc_sumo.safety.authority import AUTHORITY_PROFILES
 from acc_sumo.scenario.cross_checks import first_problems
 from acc_sumo.scenario.limits import MAX_DURATION_S, START_MARGIN_M
+from acc_sumo.scenario.profiles import PROFILES
 from acc_sumo.scenario.road_users import EgoSpec, FlowSpec, PedestrianSpec, RoadSpec, VehicleSpec
 from acc_sumo.scenario.settings_models import Sensors
 from acc_sumo.scenario.vocabulary import (
@@ -172,16 +175,21 @@ class FaultSpec:
 
 @file_model
 class SafetySpec:
-    """Production behaviour of the run (``[safety]``; not in the paper, off by default)."""
+    """The run's profile and its safety layer (``[safety]``): ``profile`` names the whole set,
+    ``authority`` and ``aeb`` override single settings of it (``acc_sumo.scenario.profiles``)."""
 
+    profile: Annotated[Literal[PROFILES], Say(noun="profile")] | None = absent()
+    """``paper`` (the laws as printed: the paper's scenario files pin it) or ``production``
+    (ISO 15622 authority, set-speed cap, AEB, cut-in anticipation); default: ``--profile``,
+    else ``production``."""
     authority: Annotated[Literal[AUTHORITY_PROFILES], Say(noun="authority profile")] | None = (
         absent()
     )
     """Authority profile between upper and lower controller: ``paper`` (pass the demand on,
     count it against Eq. 20) or ``production`` (ISO 15622-style limits); default: the
-    preset's (``paper``)."""
-    aeb: Annotated[bool, Strict()] = False
-    """Add the staged AEB layer (FCW, partial and full braking by time to collision)."""
+    profile's."""
+    aeb: Annotated[bool, Strict()] | None = absent()
+    """The staged AEB layer on or off; default: the profile's (on in ``production``)."""
 
 
 @file_model
@@ -242,7 +250,7 @@ class Scenario:
     faults: Annotated[tuple[FaultSpec, ...], Say(hint=" (write [[faults]], not [faults])")] = ()
     """Injected faults (``[[faults]]``)."""
     safety: SafetySpec = Field(default_factory=SafetySpec)
-    """Authority profile and AEB (``[safety]``)."""
+    """Run profile, authority and AEB (``[safety]``)."""
     criteria: Criteria | None = absent()
     """Pass criteria of a maneuver (``[criteria]``, for ``acc-sumo check``); None if absent."""
     sumo: SumoSpec | None = absent()

@@ -11,8 +11,10 @@ One cycle of :class:`DecisionFusion`, after the preprocessing chains, in signal-
    Both gate pairs by the Mahalanobis distance of Eq. (6) (:func:`mahalanobis_sq`), match them by
    Global Nearest Neighbour (:func:`gnn_assign`) and fuse a matched pair by Eq. (7)
    (:func:`fuse_pair`); they differ in the gate and in what they keep unmatched;
-3. target selection: the nearest fused object ahead in the corridor, passed through the rule's
-   :meth:`FusionRule.select`, with its acceleration ``a_f`` filtered.
+3. target selection: the nearest fused object ahead in the corridor (or, with a cut-in horizon,
+   about to enter it, :func:`~acc_sumo.sensors.ideal.enters_corridor`), passed through the
+   rule's :meth:`FusionRule.select` and the near-field keeper
+   (:mod:`acc_sumo.sensors.near_field`), with its acceleration ``a_f`` filtered.
 
 All positions are in the vehicle frame of :mod:`acc_sumo.sensors.types` (ego front bumper,
 +x forward, +y left).
@@ -30,6 +32,8 @@ from scipy.optimize import linear_sum_assignment
 
 from acc_sumo.checks import require, require_non_negative, require_pair, require_positive
 from acc_sumo.kinematics import predict_constant_acceleration
+from acc_sumo.sensors.ideal import enters_corridor
+from acc_sumo.sensors.near_field import NearFieldKeeper, NearFieldParams
 from acc_sumo.sensors.settings import CameraSettings, RadarSettings
 from acc_sumo.sensors.types import FusedObject, SensorName, Track
 from acc_sumo.signals import Target
@@ -76,6 +80,9 @@ class FusionParams:
     used. 0.25 s: a few cycles of either sensor, short against the plant's time constants."""
     corridor_half_width_m: float = 1.6
     """Target selection: a fused object is in path when ``|y| <`` this (half a 3.2 m lane)."""
+    cut_in_horizon_s: float = 0.0
+    """Target selection: an object whose lateral speed brings it into the corridor within this
+    time is in path too (s; the run's ``InPathParams.cut_in_horizon_s``, 0: the paper's rule)."""
     accel_filter_s: float = 0.3
     """Time constant of the first-order filter on the derivative of the target's absolute speed,
     which estimates ``a_f`` (open; 0 gives the raw finite difference). 0.3 s: a few radar
@@ -95,6 +102,7 @@ class FusionParams:
         require_non_negative(self, "max_sync_skew_s")
         require(self.max_age_s >= self.max_sync_skew_s, self, "max_age_s", ">= max_sync_skew_s")
         require_positive(self, "corridor_half_width_m")
+        require_non_negative(self, "cut_in_horizon_s")
         require_non_negative(self, "accel_filter_s")
 
     @property
@@ -187,12 +195,14 @@ def _optimal_assignment(cost: np.ndarray, gate: float) -> list[tuple[int, int]]:
 def fuse_pair(radar: Track, camera: Track, params: FusionParams) -> FusedObject:
     """Weighted fusion of a matched pair, Eq. (7); the speed is the radar's (it measures it best).
 
-    ``x_F = mu_x x_E + (1 - mu_x) x_C``, ``y_F = mu_y y_E + (1 - mu_y) y_C``.
+    ``x_F = mu_x x_E + (1 - mu_x) x_C``, ``y_F = mu_y y_E + (1 - mu_y) y_C``; the lateral speed
+    takes the lateral weights.
     """
     mu_x, mu_y = params.radar_long_weight, params.radar_lat_weight
     return FusedObject(
         x_m=mu_x * radar.x_m + (1.0 - mu_x) * camera.x_m,
         y_m=mu_y * radar.y_m + (1.0 - mu_y) * camera.y_m,
+        vy_mps=mu_y * radar.vy_mps + (1.0 - mu_y) * camera.vy_mps,
         vx_mps=radar.vx_mps,
         source="fused",
         radar_id=radar.track_id,
@@ -205,7 +215,13 @@ def single(track: Track) -> FusedObject:
     """A one-sensor track passed through the fusion unchanged."""
     ids = {"radar_id": track.track_id} if track.sensor == "radar" else {"camera_id": track.track_id}
     return FusedObject(
-        x_m=track.x_m, y_m=track.y_m, vx_mps=track.vx_mps, source=track.sensor, t_s=track.t_s, **ids
+        x_m=track.x_m,
+        y_m=track.y_m,
+        vx_mps=track.vx_mps,
+        source=track.sensor,
+        t_s=track.t_s,
+        vy_mps=track.vy_mps,
+        **ids,
     )
 
 
@@ -292,9 +308,11 @@ class DecisionFusion:
     prediction leaves ``a_f`` as it was.
     """
 
-    def __init__(self, rule: FusionRule) -> None:
+    def __init__(self, rule: FusionRule, near_field: NearFieldParams | None = None) -> None:
         self.rule = rule
         self.params = rule.params
+        half_width_m = self.params.corridor_half_width_m
+        self.near_field = NearFieldKeeper(near_field or NearFieldParams(), half_width_m)
         self.reset()
 
     def reset(self) -> None:
@@ -307,6 +325,7 @@ class DecisionFusion:
         self._last: tuple[str, float, float] | None = None  # key, t_ref, v_lead
         self._a_lead_mps2 = 0.0
         self.rule.reset()
+        self.near_field.reset()
 
     def update(
         self,
@@ -337,13 +356,15 @@ class DecisionFusion:
 
         self._fused_at = (reference, t_ref)
         self.objects = self._fuse(reference, t_ref, v_ego_mps)
+        half_width_m, horizon_s = self.params.corridor_half_width_m, self.params.cut_in_horizon_s
         in_path = [
             obj
             for obj in self.objects
-            if obj.x_m > 0.0 and abs(obj.y_m) < self.params.corridor_half_width_m
+            if obj.x_m > 0.0 and enters_corridor(obj.y_m, obj.vy_mps, half_width_m, horizon_s)
         ]
         candidate = min(in_path, key=lambda o: o.x_m, default=None)
         candidate, held = self.rule.select(self.objects, candidate, t_ref, v_ego_mps)
+        candidate, held = self.near_field.check(self.objects, candidate, held, t_ref, v_ego_mps)
         self._select(candidate, t_ref, v_ego_mps, t_s, held)
         return self.target
 
@@ -386,7 +407,8 @@ class DecisionFusion:
 
         The gap is carried from the measurement time ``t_ref`` to ``t_now`` with the relative
         speed (``compensate_latency``): the sensors' latency otherwise shows up as a gap that
-        is too long by ``vx * latency`` while closing in.
+        is too long by ``vx * latency`` while closing in. It is floored at 0 m (the near field,
+        :mod:`acc_sumo.sensors.near_field`).
         """
         if obj is None:
             self._last, self._a_lead_mps2, self.target = None, 0.0, None
@@ -404,7 +426,7 @@ class DecisionFusion:
         self._last = (obj.key, t_ref, v_lead)
         age_s = max(t_now - t_ref, 0.0) if self.params.compensate_latency else 0.0
         self.target = Target(
-            gap_m=obj.x_m + obj.vx_mps * age_s,
+            gap_m=max(0.0, obj.x_m + obj.vx_mps * age_s),  # a body ahead is never behind us
             v_lead_mps=v_lead,
             a_lead_mps2=self._a_lead_mps2,
             lateral_m=obj.y_m,

@@ -36,6 +36,7 @@ from dataclasses import dataclass, replace
 
 from acc_sumo.checks import require, require_non_negative, require_positive
 from acc_sumo.sensors.fusion import FusionParams, fuse_pair, gnn_assign, single
+from acc_sumo.sensors.ideal import enters_corridor
 from acc_sumo.sensors.settings import (
     CameraSettings,
     RadarSettings,
@@ -243,6 +244,10 @@ class _Evidence:
     movable: bool = False
     in_lane_cycles: int = 0
     stationary_confirmed: bool = False
+    seen_by_camera: bool = False
+    """Once matched with a camera track: a vehicle, whose lateral speed is known."""
+    vy_mps: float = 0.0
+    """Lateral speed of its last fused pair (the camera's, Eq. 7 weights), held after."""
 
     @property
     def confirmed(self) -> bool:
@@ -483,18 +488,32 @@ class HighwayRule:
         matched_radar = {i for i, _ in pairs}
         matched_camera = {j for _, j in pairs}
         kept = [fuse_pair(radar[i], camera[j], self.params) for i, j in pairs]
+        for (i, _j), pair in zip(pairs, kept, strict=True):
+            known = evidence[radar[i].track_id]
+            known.seen_by_camera, known.vy_mps = True, pair.vy_mps
         for i, track in enumerate(radar):
             known = evidence.get(track.track_id)
             if i in matched_radar or known is None or not known.confirmed:
                 continue
-            if abs(known.y_m) < self.params.corridor_half_width_m:
-                kept.append(replace(single(track), y_m=known.y_m))
+            if self._in_corridor(known):
+                kept.append(replace(single(track), y_m=known.y_m, vy_mps=known.vy_mps))
         camera_only = [
             single(t)
             for j, t in enumerate(camera)
             if j not in matched_camera and not self._duplicates(t, kept)
         ]
         return (*kept, *camera_only)
+
+    def _in_corridor(self, known: _Evidence) -> bool:
+        """A radar-only track is output inside the corridor by its filtered lateral position,
+        or, once the camera saw it as a vehicle, entering it within the cut-in horizon at the
+        last fused lateral speed: the camera loses a cut-in at the bumper's corner (its 38 deg
+        view) before its body overlaps the corridor."""
+        half_width_m = self.params.corridor_half_width_m
+        if abs(known.y_m) < half_width_m:
+            return True
+        horizon_s = self.params.cut_in_horizon_s if known.seen_by_camera else 0.0
+        return enters_corridor(known.y_m, known.vy_mps, half_width_m, horizon_s)
 
     def _duplicates(self, track: Track, kept: Sequence[FusedObject]) -> bool:
         """Point 5: a camera track near an object already output, at its speed, is that object.

@@ -24,6 +24,7 @@ from acc_sumo.sensors.clutter import roadside_clutter
 from acc_sumo.sensors.fusion import DecisionFusion, FusionParams, FusionRule
 from acc_sumo.sensors.fusion_paper import PaperRule
 from acc_sumo.sensors.highway import HighwayRule
+from acc_sumo.sensors.ideal import InPathParams
 from acc_sumo.sensors.preprocess import PreprocessParams, TrackPreprocessor
 from acc_sumo.sensors.radar import RadarModel
 from acc_sumo.sensors.settings import SensorSettings, camera_for_weather, radar_for_weather
@@ -149,11 +150,19 @@ class FusedPerception:
 
     name = "fusion"
 
-    def __init__(self, settings: SensorSettings, seed: int, ego_width_m: float) -> None:
+    def __init__(
+        self,
+        settings: SensorSettings,
+        seed: int,
+        ego_width_m: float,
+        in_path: InPathParams | None = None,
+    ) -> None:
         self.settings = settings
         self.seed = seed
         self.ego_width_m = ego_width_m
-        self.fusion = DecisionFusion(make_fusion_rule(settings))
+        horizon_s = in_path.cut_in_horizon_s if in_path is not None else 0.0
+        params = FusionParams(cut_in_horizon_s=horizon_s)
+        self.fusion = DecisionFusion(make_fusion_rule(settings, params))
         self.reset()
 
     def reset(self) -> None:
@@ -200,8 +209,9 @@ class FusedPerception:
         return True
 
     def counts(self) -> dict[str, int]:
-        """Dropped bad measurements per sensor and reason, frozen frames per sensor, and the
-        fusion rule's own counters (:meth:`FusionRule.counts`), for the metrics."""
+        """Dropped bad measurements per sensor and reason, frozen frames per sensor, the
+        fusion rule's own counters (:meth:`FusionRule.counts`) and the fusion cycles whose
+        target the near-field keeper predicted, for the metrics."""
         result = {}
         for chain in (self.radar, self.camera):
             for reason, count in chain.preprocessor.counts.items():
@@ -209,6 +219,7 @@ class FusedPerception:
         for chain in (self.radar, self.camera):
             result[f"{chain.preprocessor.sensor}_frozen_frames"] = chain.frozen_frames
         result.update(self.fusion.rule.counts())
+        result["near_field_kept"] = self.fusion.near_field.kept
         return result
 
     def log(self, reference: VehicleTruth | None) -> dict[str, float | bool]:

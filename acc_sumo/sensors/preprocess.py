@@ -508,5 +508,6 @@ class TrackPreprocessor:
             y_m=sum_y / n,
             vx_mps=sum_vx / n,
             ax_mps2=history.ax_mps2,
+            vy_mps=history.vy_mps,
             predicted=samples[-1].predicted,
         )

@@ -85,6 +85,9 @@ class Track:
     """Longitudinal relative speed."""
     ax_mps2: float = 0.0
     """Estimated relative longitudinal acceleration (used by the Eq. 5 prediction)."""
+    vy_mps: float = 0.0
+    """Estimated lateral speed relative to the ego, positive left: the slope of ``y`` over the
+    chain's window (0 for a chain that holds ``y``, the highway rule's radar)."""
     predicted: bool = False
     """True when this cycle's value is an Eq. (5) prediction bridging a missed frame."""
 
@@ -107,6 +110,9 @@ class FusedObject:
     """Camera track id, if any."""
     t_s: float = 0.0
     """Time the estimate refers to."""
+    vy_mps: float = 0.0
+    """Lateral relative speed, positive left (Eq. 7's lateral weights, like ``y``); cut-in
+    anticipation reads it."""
 
     @property
     def key(self) -> str:

@@ -6,9 +6,9 @@ controller) pair is one run on the local process pool of :mod:`acc_sumo.studies.
 failure inside one run never loses the others); each criterion is then judged on the run's
 metrics. Output under ``out``::
 
-    check.md     the pass/fail table: a row per maneuver, a column per controller; a failing
-                 cell names the criterion and its value
-    check.csv    long format: maneuver, controller, criterion, passed, value, limit
+    check.md     the pass/fail table: a row per maneuver (its protocol and run profile), a
+                 column per controller; a failing cell names the criterion and its value
+    check.csv    long format: maneuver, controller, profile, criterion, passed, value, limit
     batch/       the batch folder of the runs (rows, results.parquet)
 """
 
@@ -27,6 +27,7 @@ from typing import Any
 import pandas as pd
 
 from acc_sumo.scenario import Scenario, ScenarioError, load_scenario
+from acc_sumo.scenario.profiles import DEFAULT_PROFILE
 from acc_sumo.scenario.spec import Criteria
 from acc_sumo.studies.batch import BatchError, run_batch
 from acc_sumo.studies.output import mark_output_folder, marked_commands
@@ -41,16 +42,24 @@ PASS = "pass"
 
 @dataclass(frozen=True)
 class SafetyChoice:
-    """The safety layer the suite runs with (``--authority``, ``--aeb``)."""
+    """The profile and safety layer the suite runs with (``--profile``, ``--authority``,
+    ``--aeb``), written into each maneuver's ``[safety]`` table, so the run keys tell them
+    apart."""
 
     authority: str | None = None
-    """Authority profile for every run; ``None``: each maneuver's own (the preset's)."""
+    """Authority for every run; ``None``: each maneuver's own (its profile's)."""
     aeb: bool = False
-    """Run every maneuver twice, without and with the AEB (columns ``<controller>+aeb``)."""
+    """Run every maneuver twice, without and with the AEB (columns ``<controller>+aeb``), in
+    either profile."""
+    profile: str | None = None
+    """Profile of every run; ``None``: each maneuver's ``[safety] profile``, else
+    ``production``."""
 
     def variants(self, data: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
         """``(column suffix, scenario data)`` per variant of one maneuver's data."""
         safety = dict(data.get("safety", {}))
+        if self.profile is not None:
+            safety["profile"] = self.profile
         if self.authority is not None:
             safety["authority"] = self.authority
         if not self.aeb:
@@ -178,9 +187,19 @@ def check(
     return _long_table(table)
 
 
+def run_profile(data: dict[str, Any]) -> str:
+    """The profile a maneuver's (variant's) scenario data runs in: its ``[safety] profile``,
+    else the default (``SafetyChoice`` has written ``--profile`` there)."""
+    return data.get("safety", {}).get("profile") or DEFAULT_PROFILE
+
+
 def verdict_row(spec: RunSpec, criteria: Criteria, row: dict[str, Any]) -> dict[str, Any]:
     """The verdicts of one run (a failed run is one failing ``run`` criterion)."""
-    base = {"maneuver": spec.params["maneuver"], "controller": spec.params["column"]}
+    base = {
+        "maneuver": spec.params["maneuver"],
+        "controller": spec.params["column"],
+        "profile": run_profile(spec.scenario_data),
+    }
     row = {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
     if row.get("status") != "ok":
         error = Verdict("run", False, row.get("status"), f"a finished run; {row.get('error')}")
@@ -211,20 +230,35 @@ def pass_fail_table(verdicts: pd.DataFrame) -> pd.DataFrame:
 
 
 def write_outputs(verdicts: pd.DataFrame, out: Path) -> dict[str, Path]:
-    """``check.csv`` (long) and ``check.md`` (the pass/fail table with protocols)."""
+    """``check.csv`` (long) and ``check.md`` (the pass/fail table with protocols and
+    profiles)."""
     table = pass_fail_table(verdicts)
     protocols = verdicts.groupby("maneuver", sort=False)["protocol"].first()
+    profiles = verdicts.groupby("maneuver", sort=False)["profile"].first()
     paths = {"csv": out / "check.csv", "markdown": out / "check.md"}
     verdicts.drop(columns="text").to_csv(paths["csv"], index=False)
-    header = ["maneuver", "protocol", *table.columns]
+    header = ["maneuver", "protocol", "profile", *table.columns]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for maneuver, cells in table.iterrows():
-        row = [f"`{maneuver}`", protocols[maneuver], *(str(c) for c in cells)]
+        row = [f"`{maneuver}`", protocols[maneuver], profiles[maneuver], *map(str, cells)]
         lines.append("| " + " | ".join(row) + " |")
     passed = int((table == PASS).to_numpy().sum())
-    lines += ["", f"{passed} of {table.size} (maneuver, controller) cases pass."]
+    lines += [
+        "",
+        f"{passed} of {table.size} (maneuver, controller) cases pass; {profile_line(verdicts)}.",
+    ]
     paths["markdown"].write_text("\n".join(lines) + "\n")
     return paths
+
+
+def profile_line(verdicts: pd.DataFrame) -> str:
+    """``profile: production``, or the count of maneuvers per profile when they differ."""
+    per_maneuver = verdicts.groupby("maneuver", sort=False)["profile"].first()
+    counts = per_maneuver.value_counts(sort=False)
+    if len(counts) == 1:
+        return f"profile: {counts.index[0]}"
+    shares = (f"{name} ({n} maneuver{'' if n == 1 else 's'})" for name, n in counts.items())
+    return "profiles: " + ", ".join(shares)
 
 
 def terminal_table(table: pd.DataFrame, width: int = 48) -> str:
@@ -265,6 +299,7 @@ def check_main(
     verdicts = check(suite, controllers, out, sensors, workers, progress, safety)
     paths = write_outputs(verdicts, out)
     table = pass_fail_table(verdicts)
+    print(profile_line(verdicts))
     print(terminal_table(table))
     failed = int((table != PASS).to_numpy().sum())
     print(f"{table.size - failed} of {table.size} cases pass; wrote {paths['markdown']}")

@@ -82,6 +82,13 @@ class ScenarioComparison:
     """``scenario_file`` as the written files give it (relative, :func:`portable_path`)."""
 
     @property
+    def profile(self) -> str:
+        """The run profile of the finished runs (``acc_sumo.simulation.resolve_profile``), or
+        the profiles joined by commas when they differ; empty when none finished."""
+        names = (run.metrics.get("profile") for run in self.runs.values() if run.ok)
+        return ", ".join(dict.fromkeys(name for name in names if name))
+
+    @property
     def csv_path(self) -> Path:
         return self.directory / "comparison.csv"
 
@@ -244,10 +251,11 @@ def _markdown_row(record: dict, runs: dict[str, RunOutcome]) -> str:
 def comparison_markdown(comparison: ScenarioComparison, table: pd.DataFrame) -> str:
     """``comparison.md``: the table with the best value of each row in bold."""
     controllers = list(comparison.runs)
+    profile = f"Profile: `{comparison.profile}`. " if comparison.profile else ""
     lines = [
         f"# {comparison.title}",
         "",
-        f"Scenario file: `{comparison.shown_file or comparison.scenario_file}`. "
+        f"Scenario file: `{comparison.shown_file or comparison.scenario_file}`. {profile}"
         "**Bold**: the best value of the row (`better`: which direction is better).",
         "",
         "| metric | label | unit | better | " + " | ".join(controllers) + " |",
@@ -279,6 +287,7 @@ def _summary_rows(comparison: ScenarioComparison, table: pd.DataFrame) -> list[d
             _summary_row(comparison.name, name, record["metric"], record[name])
             for record in table.to_dict("records")
         ]
+        rows.append(_summary_row(comparison.name, name, "profile", run.metrics.get("profile")))
     return rows
 
 
@@ -375,17 +384,21 @@ def compare_main(
     solver: str | None = None,
     progress: Progress | None = None,
     safety: tuple[str | None, bool | None] = (None, None),
+    profile: str | None = None,
 ) -> int:
     """Command-line front end of :func:`compare`: prints each run's outcome and what was
-    written. ``safety``: the authority profile and the AEB (``None``: the scenario's).
+    written. ``safety``: the authority and the AEB, ``profile`` the run profile (``None``: the
+    scenario's, else the profile's; ``acc_sumo.simulation.resolve_profile``).
 
     Returns 0, or 1 if any run failed (the others' results are written all the same).
     """
     authority, aeb = safety
-    settings = SimulationSettings(sensors=sensors, solver=solver, authority=authority, aeb=aeb)
+    settings = SimulationSettings(
+        sensors=sensors, solver=solver, profile=profile, authority=authority, aeb=aeb
+    )
     result = compare(scenarios, controllers, Path(out), settings, progress=progress)
     for comparison in result.scenarios.values():
-        print(f"{comparison.name}: {comparison.title}")
+        print(f"{comparison.name}: {comparison.title}, profile {comparison.profile or 'n/a'}")
         for name, run in comparison.runs.items():
             where = run.directory / (RunResult.TRACE_FILE if run.ok else "error.txt")
             print(f"  {name:<10} {outcome_text(run)}  ({where})")

@@ -204,14 +204,27 @@ def apply_override(data: dict[str, Any], dotted: str, value: Any) -> dict[str, A
 # Loading
 
 
-def load_sweep(path: str | os.PathLike[str]) -> Sweep:
+PROFILE_KEY = "safety.profile"
+"""The scenario key of a run's profile: a sweep may vary it like any other, ``--profile`` sets it
+in every run."""
+
+
+def load_sweep(path: str | os.PathLike[str], profile: str | None = None) -> Sweep:
     """Read a sweep file, expand it into runs and validate every expanded scenario.
 
-    Raises :class:`ScenarioError` naming the sweep file and the offending key on any problem.
+    ``profile`` (``acc-sumo batch --profile``) is written into every run's ``[safety]``, so it
+    is part of the run keys; a sweep that varies :data:`PROFILE_KEY` itself refuses it. Raises
+    :class:`ScenarioError` naming the sweep file and the offending key on any problem.
     """
     p = Path(path)
     spec = validate(SweepFile, read_toml(p, "sweep"), p)
     base_path, base_data = _base(p, spec.scenario)
+    if profile is not None:
+        for section, names in (("grid", spec.grid), ("random", spec.random)):
+            if PROFILE_KEY in names:
+                message = f"the sweep varies {PROFILE_KEY}: leave out --profile"
+                raise ScenarioError(p, f"{section}.{PROFILE_KEY}", message)
+        base_data = apply_override(base_data, PROFILE_KEY, profile)
     sweep = Sweep(
         title=spec.title,
         path=p,

@@ -12,7 +12,7 @@ from acc_sumo.cli import choices
 def test_the_written_out_choices_equal_the_blocks_own():
     from acc_sumo.controller import CONTROLLERS, FOLLOW_LAWS, SOLVERS, SUMO_PEERS
     from acc_sumo.safety import AUTHORITY_PROFILES
-    from acc_sumo.simulation import SENSORS
+    from acc_sumo.simulation import PROFILES, SENSORS
     from acc_sumo.traffic.options import SUMO_OUTPUTS
 
     assert tuple(CONTROLLERS) == choices.CONTROLLERS
@@ -22,6 +22,7 @@ def test_the_written_out_choices_equal_the_blocks_own():
     assert tuple(SENSORS) == choices.SENSORS
     assert tuple(SUMO_OUTPUTS) == choices.SUMO_OUTPUTS
     assert tuple(AUTHORITY_PROFILES) == choices.AUTHORITY_PROFILES
+    assert tuple(PROFILES) == choices.PROFILES
 
 
 def test_the_choices_module_imports_nothing():

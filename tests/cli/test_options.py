@@ -17,6 +17,7 @@ SHARED = (
     "--scenarios",
     "--authority",
     "--aeb",
+    "--profile",
 )
 
 
@@ -35,6 +36,16 @@ def test_a_shared_option_reads_the_same_in_every_command(flag):
     assert len(found) >= 2, f"{flag} is in {sorted(found)} only"
     described = {(a.help, a.type, a.default, tuple(a.choices or ())) for a in found.values()}
     assert len(described) == 1, f"{flag}: {described}"
+
+
+@pytest.mark.parametrize("command", ["run", "compare", "check", "batch"])
+def test_profile_is_an_option_of_every_command_that_runs_a_scenario(command, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main([command, "--help"])
+    assert exit_info.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--profile {paper,production}" in text
+    assert "else 'production'" in text
 
 
 def test_force_is_in_every_command_that_writes_a_folder():

@@ -97,6 +97,11 @@ BAD_SCENARIOS = {
         "vehicles[0].speed_mps",
         "",
     ),
+    "unknown_profile": (
+        _replace("[ego]", '[safety]\nprofile = "race"\n[ego]'),
+        "safety.profile",
+        "unknown profile 'race' (choose one of: paper, production)",
+    ),
 }
 
 
@@ -189,3 +194,26 @@ def test_run_says_what_ran_and_names_a_collision(tmp_path, capsys):
     assert "controller lqr, sensors ideal, preset simulation" in out
     assert "s simulated in" in out
     assert "COLLISION with lead at t =" in out
+
+
+PAPER_PINNED = '[safety]\nprofile = "paper"\n'
+"""A scenario's ``[safety]`` table pinning the paper profile."""
+
+
+@pytest.mark.parametrize(
+    ("pinned", "option", "expected"),
+    [
+        ("", [], "production"),
+        (PAPER_PINNED, [], "paper"),
+        (PAPER_PINNED, ["--profile", "production"], "production"),
+    ],
+    ids=["default", "scenario", "command-line"],
+)
+def test_run_prints_and_records_its_profile(pinned, option, expected, tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text(_replace("[ego]", pinned + "[ego]"))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--sensors", "ideal", "--out", str(out), *option]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert f"profile {expected}," in first, first
+    assert json.loads((out / "metrics.json").read_text())["profile"] == expected

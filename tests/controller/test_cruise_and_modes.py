@@ -108,7 +108,7 @@ def test_the_set_speed_cap_does_not_hold_a_past_braking_demand():
     hard (maneuver ncap_ad_cut_in)."""
     capped = AccParams(limit_to_set_speed=True, transfer_jerk_mps3=math.inf)
     acc = AccController(LqrFollowLaw(), Timing(0.05), capped)
-    close = Target(gap_m=5.0, v_lead_mps=15.0)
+    close = Target(gap_m=12.0, v_lead_mps=15.0)  # beyond the near field: no target jump
     assert acc.step(_obs(0.0, close, v=25.0)) < -5.0
     far_faster = Target(gap_m=120.0, v_lead_mps=30.0)
     a_next = acc.step(_obs(0.05, far_faster, v=20.0))

@@ -58,13 +58,13 @@ def test_host_state_nan_never_reaches_the_law_and_the_run_goes_on(sensors):
 
 
 @pytest.mark.parametrize("controller", ["constant", "dynamic"])
-def test_a_qp_failure_falls_back_holds_and_is_counted(controller):
+def test_a_qp_failure_falls_back_to_the_lqr_and_is_counted(controller):
     result = _run(_following([_fault("qp_failure")]), controller, sensors="ideal")
     window = _window(result.trace)
     assert result.metrics["solver_failures"] >= len(window) - 1
-    assert result.metrics["solver_holds"] >= len(window) - 1
-    assert window["solver_status"].iloc[1:].str.startswith("hold(daqp:injected_failure").all()
-    assert np.ptp(window["a_demand_mps2"].iloc[1:]) == 0.0
+    assert result.metrics["solver_explicit_steps"] >= len(window) - 1
+    assert result.metrics["solver_holds"] == 0
+    assert window["solver_status"].iloc[1:].str.startswith("lqr(daqp:injected_failure").all()
     assert not result.metrics["collision"]
 
 
@@ -80,7 +80,8 @@ def test_a_vanished_target_makes_the_host_slow_gently_not_accelerate(sensors):
     _never_accelerates_toward_the_lead(trace, after_s=1.5)
     assert metrics["lost_targets"] >= 1 and (trace["failsafe"] == "lost_target").any()
     lost = trace[trace["failsafe"] == "lost_target"]
-    assert lost["a_des_mps2"].max() <= 1e-9 and lost["a_des_mps2"].min() >= -2.0
+    # the ACC's demand: the production authority's jerk limit ramps what it passes on
+    assert lost["a_demand_mps2"].max() <= 1e-9 and lost["a_demand_mps2"].min() >= -2.0
     end = trace[trace["t_s"] > START + 3.0 + 2.0]
     assert (end["mode"] == "follow").any() and not metrics["collision"]
 

@@ -25,15 +25,27 @@ def test_production_bounds_follow_iso_15622_with_speed(v_mps, a_min, a_max):
     assert AuthorityParams(profile="production").bounds_mps2(v_mps) == pytest.approx((a_min, a_max))
 
 
-def test_production_clips_and_rate_limits_the_command():
+def test_production_bounds_the_jerk_as_a_one_second_average():
+    """ISO 15622 bounds the jerk averaged over 1 s: braking starts at once, by at most
+    2.5 m/s^2 above 20 m/s, and no 1 s window changes the command by more."""
     authority = Authority(AuthorityParams(profile="production"), STEP)
     assert authority.command(0.0, 0.0, 25.0) == 0.0
-    first = authority.command(0.05, -9.0, 25.0)
-    assert first == pytest.approx(-2.5 * 0.05)  # 2.5 m/s^3 above 20 m/s
-    for k in range(2, 60):
-        last = authority.command(0.05 * k, -9.0, 25.0)
-    assert last == pytest.approx(-3.5)
+    commands = [authority.command(0.05 * k, -9.0, 25.0) for k in range(1, 120)]
+    assert commands[0] == pytest.approx(-2.5)
+    window = 20  # 1 s at 0.05 s
+    history = [0.0, *commands]
+    changes = [abs(a - b) for i, a in enumerate(history) for b in history[max(0, i - window) : i]]
+    assert max(changes) <= 2.5 + 1e-9
     assert authority.log()["authority_limited"] == 1
+
+
+def test_production_bounds_the_deceleration_at_every_step():
+    """Every command inside 3.5 m/s^2 above 20 m/s keeps ISO 15622's 2 s average inside."""
+    authority = Authority(AuthorityParams(profile="production"), STEP)
+    demands = [0.0] * 20 + [-9.0] * 100
+    commands = [authority.command(0.05 * k, a, 25.0) for k, a in enumerate(demands)]
+    assert min(commands) == pytest.approx(-3.5)
+    assert commands[-1] == pytest.approx(-3.5)
 
 
 def test_a_takeover_request_follows_a_demand_beyond_authority_for_half_a_second():

@@ -533,6 +533,16 @@ BAD = {
         "road.length_m",
         "the road is too short",
     ),
+    "unknown-profile": (
+        MINIMAL + '[safety]\nprofile = "paper-ish"\n',
+        "safety.profile",
+        "unknown profile 'paper-ish'; did you mean 'paper'?",
+    ),
+    "profile-not-a-string": (
+        MINIMAL + "[safety]\nprofile = 1\n",
+        "safety.profile",
+        "expected",
+    ),
     # first problem in file order wins
     "first-of-two-problems": (
         "title = 3\nduration_s = -1.0\n" + EGO,

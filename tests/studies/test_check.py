@@ -71,7 +71,7 @@ def test_check_runs_a_suite_writes_the_table_and_fails_on_a_failing_case(tmp_pat
     approach = table[table["maneuver"] == "openpilot_approach_stopped_20mps_90m"]
     assert approach["passed"].all()
     markdown = (out / "check.md").read_text()
-    assert markdown.splitlines()[0] == "| maneuver | protocol | dynamic |"
+    assert markdown.splitlines()[0] == "| maneuver | protocol | profile | dynamic |"
     assert f"| {PASS} |" in markdown
 
 
@@ -89,32 +89,82 @@ def test_check_with_aeb_reports_each_maneuver_without_and_with_it(tmp_path, caps
     argv = ["check", str(suite), "--controllers", "lqr", "--sensors", "ideal", "--aeb"]
     assert main([*argv, "--authority", "production", "--out", str(out), "--quiet"]) in (0, 1)
     header = (out / "check.md").read_text().splitlines()[0]
-    assert header == "| maneuver | protocol | lqr | lqr+aeb |"
+    assert header == "| maneuver | protocol | profile | lqr | lqr+aeb |"
     rows = pd.read_parquet(out / "batch" / "results.parquet")
     assert sorted(rows["param.column"]) == ["lqr", "lqr+aeb"]
     again = main([*argv, "--out", str(out), "--quiet"])  # its own folder: run afresh
     assert again in (0, 1)
 
 
-KNOWN_FAILURES = {("ncap_ad_stationary_130kmh", "constant", "min_gap_m")}
-"""The known cost of the calibrated relaxation (``CALIBRATED_RELAXATION``): the constant-weight
-MPC stops 1.8 m behind the stationary car, short of the 2 m criterion (see docs/decisions.md,
-"Calibrated relaxation coefficient r = 0.25").
-Listed so that any other failure, or this one disappearing, fails the test."""
+SHORT_MANEUVER = """\
+title = "Short approach"
+duration_s = 3.0
+[ego]
+speed_mps = 15.0
+set_speed_mps = 20.0
+[[vehicles]]
+id = "lead"
+lane = 0
+gap_m = 40.0
+speed_mps = 10.0
+[criteria]
+protocol = "test"
+"""
+"""A 3 s maneuver of the suite format: the ego closes in on a slower car."""
+
+
+def test_check_prints_and_records_each_maneuvers_profile(tmp_path, capsys):
+    """Without ``--profile`` each maneuver runs in its file's profile, else ``production``; with
+    it every maneuver runs in that one. The table header says which, ``check.md`` and
+    ``check.csv`` carry it per maneuver, the batch rows (the runs' metrics) agree."""
+    suite = tmp_path / "suite"
+    suite.mkdir()
+    (suite / "free.toml").write_text(SHORT_MANEUVER)
+    pinned = SHORT_MANEUVER.replace("[criteria]", '[safety]\nprofile = "paper"\n[criteria]')
+    pinned = pinned.replace("Short approach", "Short approach, paper")
+    (suite / "pinned.toml").write_text(pinned)
+    argv = ["check", str(suite), "--controllers", "lqr", "--sensors", "ideal", "--quiet"]
+    expected = {
+        (): ("profiles: production (1 maneuver), paper (1 maneuver)", "production", "paper"),
+        ("--profile", "paper"): ("profile: paper", "paper", "paper"),
+    }
+    for option, (header, free, paper) in expected.items():
+        out = tmp_path / f"out{len(option)}"
+        assert main([*argv, *option, "--out", str(out)]) == 0
+        assert capsys.readouterr().out.splitlines()[0] == header
+        table = pd.read_csv(out / "check.csv").groupby("maneuver")["profile"].agg(set)
+        assert table.to_dict() == {"free": {free}, "pinned": {paper}}
+        markdown = (out / "check.md").read_text()
+        assert f"| `free` | test | {free} | pass |" in markdown
+        rows = pd.read_parquet(out / "batch" / "results.parquet")
+        assert sorted(rows["profile"]) == sorted([free, paper])
+
+
+KNOWN_FAILURES = {
+    "production": set(),
+    "paper": {("ncap_ad_stationary_130kmh", "constant", "min_gap_m")},
+}
+"""Per profile, the MPC cases known to miss a criterion without a collision. In the paper
+profile the constant-weight MPC stops 1.47 m behind the stationary car at 130 km/h, short of
+the 2 m criterion: the cost of the calibrated relaxation (see docs/decisions.md, "Calibrated
+relaxation coefficient r = 0.25"), with its demand capped at the vehicle's capability. Listed
+so that any other failure, or this one disappearing, fails the test."""
 
 
 @pytest.mark.slow
-def test_the_mpcs_pass_every_shipped_maneuver_on_default_sensors(tmp_path):
+@pytest.mark.parametrize("profile", ["production", "paper"])
+def test_the_mpcs_pass_every_shipped_maneuver_on_default_sensors(tmp_path, profile):
     """The whole suite: both MPCs pass every maneuver with the default highway fusion, except
-    :data:`KNOWN_FAILURES`, which stop without a collision. The LQR's failures (a braking lead)
-    are its steady-state error and are not asserted here."""
+    :data:`KNOWN_FAILURES`, and none collides. The LQR's failures (a braking lead) are its
+    steady-state error and are not asserted here."""
     out = tmp_path / "check"
     argv = ["check", str(SUITE), "--controllers", "constant,dynamic", "--out", str(out)]
-    code = main([*argv, "--quiet"])
+    code = main([*argv, "--profile", profile, "--quiet"])
     table = pd.read_csv(out / "check.csv")
     failed = table[~table["passed"]]
     found = set(zip(failed["maneuver"], failed["controller"], failed["criterion"], strict=True))
-    assert found == KNOWN_FAILURES, failed[["maneuver", "controller", "criterion", "value"]]
+    expected = KNOWN_FAILURES[profile]
+    assert found == expected, failed[["maneuver", "controller", "criterion", "value"]]
     collided = table[(table["criterion"] == "no_collision") & ~table["passed"]]
     assert collided.empty
-    assert code == 1
+    assert code == (1 if expected else 0)

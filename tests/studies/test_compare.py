@@ -279,3 +279,21 @@ def test_the_comparison_is_titled_by_its_sensing(compared):
     _, folder = compared
     title = (folder / "comparison.md").read_text().splitlines()[0]
     assert title == "# Cut-in at 7 s (paper Fig. 7), ideal sensors"
+
+
+@pytest.mark.parametrize(
+    ("option", "expected"), [([], "production"), (["--profile", "paper"], "paper")]
+)
+def test_compare_prints_and_records_the_profile(option, expected, tmp_path, capsys):
+    """The parked-car scenario pins no profile: ``production`` unless ``--profile`` says."""
+    from acc_sumo.cli import main
+
+    scenario = tmp_path / "parked.toml"
+    scenario.write_text(PARKED)
+    out = tmp_path / "out"
+    argv = ["compare", str(scenario), "--controllers", "lqr", "--sensors", "ideal"]
+    assert main([*argv, "--out", str(out), "--quiet", *option]) == 0
+    assert f"profile {expected}\n" in capsys.readouterr().out
+    assert f"Profile: `{expected}`." in (out / "parked" / "comparison.md").read_text()
+    summary = pd.read_csv(out / "summary.csv")
+    assert list(summary[summary["metric"] == "profile"]["value"]) == [expected]

@@ -459,3 +459,34 @@ def test_shipped_sweeps_load_with_about_30_runs(name):
     assert sweep.base_path.is_file()
     keys = [r.key for r in sweep.runs]
     assert len(set(keys)) == len(keys)
+
+
+# --------------------------------------------------------------------------------------------
+# The run profile: a key like the others
+
+
+def test_a_sweep_can_vary_the_profile_like_any_key(tmp_path):
+    path = write(tmp_path, HEAD + '[grid]\n"safety.profile" = ["paper", "production"]\n')
+    runs = load_sweep(path).runs
+    assert [run.scenario_data["safety"]["profile"] for run in runs] == [
+        "paper",
+        "paper",
+        "production",
+        "production",
+    ]
+    assert len({run.key for run in runs}) == 4
+
+
+def test_the_profile_option_is_written_into_every_run_and_its_key(tmp_path):
+    path = write(tmp_path, HEAD)
+    plain, paper = load_sweep(path).runs, load_sweep(path, profile="paper").runs
+    assert all(run.scenario_data["safety"]["profile"] == "paper" for run in paper)
+    assert all("safety" not in run.scenario_data for run in plain)
+    assert {run.key for run in plain}.isdisjoint(run.key for run in paper)
+
+
+def test_the_profile_option_is_refused_when_the_sweep_varies_it(tmp_path):
+    path = write(tmp_path, HEAD + '[grid]\n"safety.profile" = ["paper", "production"]\n')
+    with pytest.raises(ScenarioError) as info:
+        load_sweep(path, profile="paper")
+    assert info.value.key == "grid.safety.profile" and "--profile" in info.value.message

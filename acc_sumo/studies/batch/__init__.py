@@ -112,6 +112,7 @@ def batch_main(
     retry_failed: bool = False,
     traces: bool = False,
     progress: Progress | None = None,
+    profile: str | None = None,
 ) -> int:
     """``acc-sumo batch``: run a sweep file's runs, then write results, summary and figures.
 
@@ -119,11 +120,12 @@ def batch_main(
     Raises :class:`BatchError` for an unusable request and lets the sweep loader's
     ``ScenarioError`` through (both exit code 2), and :class:`BatchInterrupted` when SIGINT or
     SIGTERM stops it (the runs in flight are lost, the saved ones kept for ``--resume``).
-    ``progress``: see :func:`run_batch`.
+    ``progress``: see :func:`run_batch`. ``profile``: every run's (``--profile``; ``None``:
+    the sweep's scenario's, else ``production``).
     """
     from acc_sumo.studies.sweep import load_sweep
 
-    sweep = load_sweep(sweep_path)
+    sweep = load_sweep(sweep_path, profile)
     out = Path(out)
     if retry_failed and not resume:
         raise BatchError("--retry-failed continues an earlier batch: pass --resume as well")
