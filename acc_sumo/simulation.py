@@ -32,6 +32,7 @@ from acc_sumo.controller.mpc import MpcParams
 from acc_sumo.controller.presets import ControllerPreset, Weights
 from acc_sumo.faults import Fault, FaultSchedule
 from acc_sumo.faults.perception import FaultyPerception
+from acc_sumo.files import write_output
 from acc_sumo.metrics import RunContext, run_metrics, sensing_metrics
 from acc_sumo.safety import AebParams, AuthorityParams, SafetyLayer
 from acc_sumo.scenario import Scenario
@@ -116,7 +117,8 @@ class SimulationSettings:
 
 
 class RunTimeout(RuntimeError):
-    """A run exceeded its wall-clock limit (``SimulationSettings.timeout_s``)."""
+    """A run exceeded its wall-clock limit (``SimulationSettings.timeout_s``), SUMO's start
+    included."""
 
 
 @dataclass
@@ -132,19 +134,25 @@ class RunResult:
 
     TRACE_FILE: ClassVar[str] = "trace.parquet"
     METRICS_FILE: ClassVar[str] = "metrics.json"
+    LOG_FILE: ClassVar[str] = "sumo.log"
+
+    @property
+    def file_names(self) -> tuple[str, ...]:
+        """The files :meth:`write` writes (``sumo.log`` only when SUMO warned)."""
+        return self.TRACE_FILE, self.METRICS_FILE, *((self.LOG_FILE,) if self.sumo_log else ())
 
     def write(self, out_dir: Path, extra_metrics: dict | None = None) -> dict[str, Path]:
-        """Write ``trace.parquet`` and ``metrics.json`` into ``out_dir`` (the one writer of a
-        run's outputs); ``extra_metrics`` are put first in ``metrics.json``."""
+        """Write :attr:`file_names` into ``out_dir`` (the one writer of a run's outputs), each
+        through :func:`write_output`; ``extra_metrics`` are put first in ``metrics.json``."""
         out_dir.mkdir(parents=True, exist_ok=True)
-        paths = {"trace": out_dir / self.TRACE_FILE, "metrics": out_dir / self.METRICS_FILE}
-        self.trace.to_parquet(paths["trace"], index=False)
         metrics = {**(extra_metrics or {}), **self.metrics}
-        paths["metrics"].write_text(json.dumps(metrics, indent=2) + "\n")
-        if self.sumo_log:
-            paths["sumo_log"] = out_dir / "sumo.log"
-            paths["sumo_log"].write_text("\n".join(self.sumo_log) + "\n")
-        return paths
+        writers: dict[str, Callable[[Path], object]] = {
+            "trace": lambda path: self.trace.to_parquet(path, index=False),
+            "metrics": lambda path: path.write_text(json.dumps(metrics, indent=2) + "\n"),
+            "sumo_log": lambda path: path.write_text("\n".join(self.sumo_log) + "\n"),
+        }
+        names = dict(zip(writers, self.file_names, strict=False))  # no log: no sumo_log
+        return {key: write_output(out_dir / name, writers[key]) for key, name in names.items()}
 
 
 def make_upper_controller(scenario: Scenario, settings: SimulationSettings) -> UpperController:
@@ -213,6 +221,7 @@ class _RunLoop:
         """Step until the scenario's end, a collision or the road's end; how it ended."""
         deadline = _Deadline(self.settings.timeout_s)
         truth = self.start(traffic)
+        deadline.check(truth.t_s)  # a slow start counts (one that never returns: _Deadline)
         n_steps = round(self.scenario.duration_s / self.timing.step_s)
         for k in range(n_steps + 1):
             row = self.sense_and_decide(truth)
@@ -482,7 +491,10 @@ class PeerRecorder(_Rows):
 
 
 class _Deadline:
-    """The wall-clock limit of a run (``None``: no limit)."""
+    """The wall-clock limit of a run (``None``: no limit), checked once per control step, the
+    first time right after SUMO's start. A run stuck inside one call into SUMO never gets here:
+    a batch kills its process instead (docs/decisions.md, "A run's deadline is enforced from
+    outside its process")."""
 
     def __init__(self, timeout_s: float | None) -> None:
         self.timeout_s = timeout_s

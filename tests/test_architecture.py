@@ -3,12 +3,13 @@
 functions stay small (README, *Architecture*).
 
 Units are the top-level modules and packages of ``acc_sumo``. The leaves (``signals``,
-``checks``, ``kinematics``) import nothing of ours but ``checks``; the blocks (``sensors``,
-``controller``, ``vehicle``, ``safety``) import only the leaves and themselves; ``scenario`` is the
-configuration of the blocks (it may import their parameter types); ``traffic`` reads the
-scenario; ``metrics`` and ``figures`` read the blocks' parameter types; ``faults`` wraps a
-perception (so it may import ``sensors``); ``simulation`` assembles the loop; ``studies`` are
-its clients; ``cli`` may import anything. Every import counts, also those inside functions.
+``checks``, ``kinematics``, ``files``) import nothing of ours but ``checks``; the blocks
+(``sensors``, ``controller``, ``vehicle``, ``safety``) import only the leaves and themselves;
+``scenario`` is the configuration of the blocks (it may import their parameter types);
+``traffic`` reads the scenario; ``metrics`` and ``figures`` read the blocks' parameter types;
+``faults`` wraps a perception (so it may import ``sensors``); ``simulation`` assembles the loop;
+``studies`` are its clients; ``cli`` may import anything. Every import counts, also those inside
+functions.
 
 Below the units, every module (each ``acc_sumo/**/*.py``, a package being its ``__init__``) is
 a node of one import graph, which must have no cycle. An edge is what an import statement that
@@ -34,7 +35,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "acc_sumo"
-LEAVES = {"signals", "checks", "kinematics"}
+LEAVES = {"signals", "checks", "kinematics", "files"}
 BLOCKS = {"sensors", "controller", "vehicle", "safety"}
 LOOP = LEAVES | BLOCKS | {"faults", "scenario", "traffic", "metrics"}
 """What the loop assembles."""

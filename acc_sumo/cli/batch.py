@@ -7,7 +7,14 @@ import sys
 from pathlib import Path
 
 from acc_sumo.cli.errors import UserInputError
-from acc_sumo.cli.options import add_force, add_out, add_quiet, add_workers, prepare_out_dir
+from acc_sumo.cli.options import (
+    add_allow_outside_files,
+    add_force,
+    add_out,
+    add_quiet,
+    add_workers,
+    prepare_out_dir,
+)
 
 EXIT_INTERRUPTED = 130
 """Exit code of a batch stopped by Ctrl-C (128 + SIGINT, as a shell reports it)."""
@@ -63,12 +70,13 @@ def _add_batch_parser(commands: argparse._SubParsersAction) -> None:
         help="also save every run's trace as DIR/traces/<key>.parquet",
     )
     add_force(batch)
+    add_allow_outside_files(batch)
     add_quiet(batch)
     batch.set_defaults(handler=batch_command)
 
 
 def batch_command(args: argparse.Namespace) -> int:
-    from acc_sumo.studies.batch import BatchError, BatchInterrupted, batch_main
+    from acc_sumo.studies.batch import BatchError, BatchInterrupted, BatchStorageError, batch_main
     from acc_sumo.studies.progress import ProgressBar
 
     out = prepare_out_dir(
@@ -92,6 +100,9 @@ def batch_command(args: argparse.Namespace) -> int:
                 progress.close()  # a bar cut short ends before the line below
     except BatchError as error:
         raise UserInputError(str(error)) from None
+    except BatchStorageError as error:
+        print(f"acc-sumo: error: {error}", file=sys.stderr)
+        return error.exit_code
     except BatchInterrupted as stopped:
         print(f"acc-sumo: {stopped}", file=sys.stderr)
         return stopped.exit_code
@@ -101,9 +112,12 @@ def batch_command(args: argparse.Namespace) -> int:
 
 
 def summarize_command(args: argparse.Namespace) -> int:
-    from acc_sumo.studies.batch import BatchError, summarize_main
+    from acc_sumo.studies.batch import BatchError, BatchStorageError, summarize_main
 
     try:
         return summarize_main(Path(args.out))
     except BatchError as error:
         raise UserInputError(str(error)) from None
+    except BatchStorageError as error:
+        print(f"acc-sumo: error: {error}", file=sys.stderr)
+        return error.exit_code

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from acc_sumo.cli.errors import UserInputError
 from acc_sumo.cli.options import (
+    add_allow_outside_files,
     add_controllers,
     add_force,
     add_out,
@@ -43,11 +45,12 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     add_safety(check)
     add_quiet(check)
     add_force(check)
+    add_allow_outside_files(check)
     check.set_defaults(handler=check_command)
 
 
 def check_command(args: argparse.Namespace) -> int:
-    from acc_sumo.studies.batch import BatchError
+    from acc_sumo.studies.batch import BatchError, BatchStorageError
     from acc_sumo.studies.check import SafetyChoice, check_main
     from acc_sumo.studies.progress import ProgressBar
 
@@ -60,3 +63,6 @@ def check_command(args: argparse.Namespace) -> int:
         return check_main(suite, controllers, out, args.sensors, args.workers, progress, safety)
     except BatchError as error:
         raise UserInputError(str(error)) from None
+    except BatchStorageError as error:  # the runs' batch files: the batch's own exit code
+        print(f"acc-sumo: error: {error}", file=sys.stderr)
+        return error.exit_code

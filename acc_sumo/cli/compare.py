@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from acc_sumo.cli.options import (
+    add_allow_outside_files,
     add_controllers,
     add_force,
     add_out,
@@ -33,6 +34,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     add_solver(comparison)
     add_out(comparison, "results/compare")
     add_force(comparison)
+    add_allow_outside_files(comparison)
     add_quiet(comparison)
     add_safety(comparison)
     comparison.set_defaults(handler=compare_command)

@@ -18,6 +18,7 @@ from acc_sumo.cli.choices import (
     SUMO_PEERS,
 )
 from acc_sumo.cli.errors import UserInputError
+from acc_sumo.files import FULL_FILE_SYSTEM, OutputError
 
 Parser = argparse._ActionsContainer
 """A parser or one of its argument groups: both take ``add_argument``."""
@@ -84,9 +85,22 @@ def prepare_out_dir(
         if command is not None:
             mark_output_folder(path, command)
     except OSError as error:
+        if error.errno in FULL_FILE_SYSTEM:  # not a bad input: exit code 74, as later writes
+            raise OutputError(error.errno, error.strerror, str(path)) from None
         reason = error.strerror or str(error)
         raise UserInputError(f"--out {path}: cannot write there ({reason})") from None
     return path
+
+
+def add_allow_outside_files(parser: Parser) -> None:
+    """``--allow-outside-files``: a ``[sumo]`` set-up may read files outside its scenario's
+    folder tree (:func:`acc_sumo.scenario.sumo_setup.outside_files_allowed`)."""
+    parser.add_argument(
+        "--allow-outside-files",
+        action="store_true",
+        help="let a scenario's [sumo] set-up read files outside the scenario file's folder "
+        "(SUMO still writes nothing a set-up names)",
+    )
 
 
 def add_quiet(parser: Parser, *, summary: bool = False) -> None:

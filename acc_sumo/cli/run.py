@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 from acc_sumo.cli.choices import SUMO_OUTPUTS
 from acc_sumo.cli.errors import UserInputError
 from acc_sumo.cli.options import (
+    add_allow_outside_files,
     add_controller,
     add_force,
     add_out,
@@ -27,6 +28,8 @@ if TYPE_CHECKING:
 MAX_WEIGHT = 1e6
 """Largest accepted MPC weight: beyond it the QP's Hessian is too ill-conditioned to solve (and
 NaN or infinity would make every solve fail)."""
+SCENARIO_COPY = "scenario.toml"
+"""The copy of the scenario file beside the outputs."""
 SHOWN_SUMO_WARNINGS = 3
 """How many of SUMO's warnings ``run`` prints; all of them are in ``DIR/sumo.log``."""
 
@@ -57,6 +60,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         "(the paper's FC mode may)",
     )
     add_force(run)
+    add_allow_outside_files(run)
     add_quiet(run, summary=True)
     _add_sumo_output_option(run)
     _add_gui_options(run)
@@ -67,7 +71,12 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 def run_command(args: argparse.Namespace) -> int:
     from acc_sumo.scenario import load_scenario
     from acc_sumo.simulation import SimulationSettings, run_scenario
-    from acc_sumo.studies.output import copy_scenario, portable_path
+    from acc_sumo.studies.output import (
+        copy_scenario,
+        portable_path,
+        record_outputs,
+        remove_stale_outputs,
+    )
     from acc_sumo.traffic.sumo import SumoOutputs
 
     scenario = load_scenario(args.scenario)
@@ -86,6 +95,8 @@ def run_command(args: argparse.Namespace) -> int:
         sumo_outputs=SumoOutputs(out, args.sumo_output),
         gui=_gui_options(args, scenario.duration_s),
     )
+    remove_stale_outputs(out)  # an earlier run's files in its own folder; never a user's
+    record_outputs(out, [Path(path).name for path in settings.sumo_outputs.options().values()])
     bar, progress = (None, None) if args.quiet else _progress_bar(args, scenario.duration_s)
     try:
         result = run_scenario(scenario, settings, progress)
@@ -94,8 +105,9 @@ def run_command(args: argparse.Namespace) -> int:
             bar.close()
     source = {"scenario_file": portable_path(args.scenario, Path.cwd(), out)}
     metrics = {**source, **result.metrics}
+    record_outputs(out, [*result.file_names, SCENARIO_COPY])
     result.write(out, source)
-    copy_scenario(args.scenario, out / "scenario.toml")
+    copy_scenario(args.scenario, out / SCENARIO_COPY)
     _print_sumo_warnings(result.sumo_log, out)
     if not args.quiet:
         _print_summary(metrics, out)

@@ -25,7 +25,14 @@ from acc_sumo.scenario.limits import (
     ROAD_END_MARGIN_M,
 )
 from acc_sumo.scenario.road_users import EgoSpec, VehicleSpec
-from acc_sumo.scenario.sumo_setup import NetworkFacts, SetupProblem, network_facts, resolve_files
+from acc_sumo.scenario.sumo_setup import (
+    NetworkFacts,
+    SetupProblem,
+    network_facts,
+    option_problems,
+    resolve_files,
+    route_problems,
+)
 from acc_sumo.scenario.vocabulary import Loc, fmt
 
 if TYPE_CHECKING:
@@ -79,9 +86,11 @@ def _sumo_problems(sc: Scenario, road_given: bool) -> list[tuple[Loc, str]]:
     base = sc.source.parent if sc.source is not None else Path.cwd()
     try:
         files = resolve_files(base, sc.sumo.config, sc.sumo.net, sc.sumo.routes)
-        facts = network_facts(files.net)
+        facts = network_facts(files.net, files.net_key)
     except SetupProblem as problem:
         return [*items, (("sumo", *problem.key), str(problem))]
+    found = route_problems(files, facts) or option_problems(base, sc.sumo.options)
+    items += [(("sumo", *problem.key), str(problem)) for problem in found]
     return items + _route_problems(sc.ego, facts, files.net.name)
 
 
@@ -125,7 +134,24 @@ def _setting_problems(sc: Scenario, step_given: bool) -> list[tuple[Loc, str]]:
                 "shorten the run or lengthen step_s",
             )
         )
+    items += _time_problems(sc)
     return items + _lane_problems(sc) + _id_problems(sc) + _reach_problems(sc) + _rate_problems(sc)
+
+
+def _time_problems(sc: Scenario) -> list[tuple[Loc, str]]:
+    """Flows and faults begin before the run ends (after it, they would never happen)."""
+    end = f"after the run ends at {fmt(sc.duration_s)} s (duration_s)"
+    items: list[tuple[Loc, str]] = [
+        (("flows", i, "begin_s"), f"{fmt(flow.begin_s)} s is {end}: the flow would insert nothing")
+        for i, flow in enumerate(sc.flows)
+        if flow.begin_s >= sc.duration_s
+    ]
+    items += [
+        (("faults", i, "start_s"), f"{fmt(fault.start_s)} s is {end}: the fault would never start")
+        for i, fault in enumerate(sc.faults)
+        if fault.start_s >= sc.duration_s
+    ]
+    return items
 
 
 def _lanes_text(lanes: int) -> str:

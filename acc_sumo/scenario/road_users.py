@@ -292,3 +292,10 @@ class FlowSpec:
     """Body length of its vehicles (m)."""
     width_m: Length = 1.8
     """Body width of its vehicles (m)."""
+
+    @model_validator(mode="after")
+    def _ends_after_it_begins(self) -> FlowSpec:
+        if self.end_s is not None and self.end_s <= self.begin_s:
+            message = f"must be after begin_s ({fmt(self.begin_s)} s), got {fmt(self.end_s)} s"
+            raise Problem((("end_s",), message))
+        return self

@@ -26,10 +26,11 @@ from typing import Any
 
 import pandas as pd
 
+from acc_sumo.files import write_output
 from acc_sumo.scenario import Scenario, ScenarioError, load_scenario
 from acc_sumo.scenario.spec import Criteria
 from acc_sumo.studies.batch import BatchError, run_batch
-from acc_sumo.studies.output import mark_output_folder, marked_commands
+from acc_sumo.studies.output import mark_output_folder, marked_commands, record_outputs
 from acc_sumo.studies.progress import Progress
 from acc_sumo.studies.sweep import RunSpec
 
@@ -215,7 +216,9 @@ def write_outputs(verdicts: pd.DataFrame, out: Path) -> dict[str, Path]:
     table = pass_fail_table(verdicts)
     protocols = verdicts.groupby("maneuver", sort=False)["protocol"].first()
     paths = {"csv": out / "check.csv", "markdown": out / "check.md"}
-    verdicts.drop(columns="text").to_csv(paths["csv"], index=False)
+    record_outputs(out, [path.name for path in paths.values()])
+    long = verdicts.drop(columns="text")
+    write_output(paths["csv"], lambda path: long.to_csv(path, index=False))
     header = ["maneuver", "protocol", *table.columns]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for maneuver, cells in table.iterrows():
@@ -223,7 +226,7 @@ def write_outputs(verdicts: pd.DataFrame, out: Path) -> dict[str, Path]:
         lines.append("| " + " | ".join(row) + " |")
     passed = int((table == PASS).to_numpy().sum())
     lines += ["", f"{passed} of {table.size} (maneuver, controller) cases pass."]
-    paths["markdown"].write_text("\n".join(lines) + "\n")
+    write_output(paths["markdown"], lambda path: path.write_text("\n".join(lines) + "\n"))
     return paths
 
 

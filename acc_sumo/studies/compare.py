@@ -21,14 +21,21 @@ import re
 import sys
 import traceback
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 
 import pandas as pd
 
+from acc_sumo.files import write_output
 from acc_sumo.metrics import METRIC_INFO, SUMMARY_KEYS
 from acc_sumo.scenario import Scenario, load_scenario
 from acc_sumo.simulation import RunResult, SimulationSettings, run_scenario
-from acc_sumo.studies.output import copy_scenario, portable_path
+from acc_sumo.studies.output import (
+    copy_scenario,
+    portable_path,
+    record_outputs,
+    remove_stale_outputs,
+)
 from acc_sumo.studies.progress import Progress
 
 PAPER_SENSING: dict[str, str] = {"simulation": "ideal", "experiment": "fusion"}
@@ -39,6 +46,8 @@ PAPER_MENTION = re.compile(r"\s*\(paper ((?:Fig|Table)\.? [^)]*)\)")
 """A scenario title's ``(paper Fig. 7)``: the scenario sets up that figure of the paper."""
 DECIMALS = 3
 """Decimals of the numbers in ``comparison.md`` (the best mark compares the shown values)."""
+ERROR_FILE = "error.txt"
+"""The traceback of a failed run, in its folder instead of the trace."""
 FAILED_CELL = "*failed*"
 """Cell of a failed run in ``comparison.md`` (the error is listed under the table)."""
 
@@ -162,17 +171,19 @@ def _run_one(
     ``scenario_file`` is the scenario's path as ``metrics.json`` gives it."""
     outcome = RunOutcome(controller=settings.controller, directory=directory)
     directory.mkdir(parents=True, exist_ok=True)
-    for stale in (RunResult.TRACE_FILE, RunResult.METRICS_FILE, "error.txt"):
-        (directory / stale).unlink(missing_ok=True)
+    remove_stale_outputs(directory)  # an earlier compare's files here; never a user's
     try:
         result = run_scenario(scenario, settings)
     except Exception as error:
         outcome.error = f"{type(error).__name__}: {error}"
-        (directory / "error.txt").write_text(traceback.format_exc())
+        text = traceback.format_exc()
+        record_outputs(directory, [ERROR_FILE])
+        write_output(directory / ERROR_FILE, lambda path: path.write_text(text))
         return outcome
     outcome.trace = result.trace
     source = {"scenario_file": scenario_file}
     outcome.metrics = {**source, **result.metrics}  # as metrics.json has it
+    record_outputs(directory, result.file_names)
     result.write(directory, source)
     return outcome
 
@@ -259,7 +270,7 @@ def comparison_markdown(comparison: ScenarioComparison, table: pd.DataFrame) -> 
         lines += ["", "Failed runs:", ""]
         lines += [
             f"- `{run.controller}`: {_format(run.error)} (traceback: "
-            f"`{portable_path(run.directory / 'error.txt', comparison.directory)}`)"
+            f"`{portable_path(run.directory / ERROR_FILE, comparison.directory)}`)"
             for run in failed
         ]
     return "\n".join(lines) + "\n"
@@ -344,16 +355,20 @@ def _write_tables(comparisons: dict[str, ScenarioComparison], out_dir: Path | No
     summary_rows: list[dict] = []
     for comparison in comparisons.values():
         comparison.directory.mkdir(parents=True, exist_ok=True)
+        paths = (comparison.csv_path, comparison.markdown_path, comparison.figure_path)
+        record_outputs(comparison.directory, ["scenario.toml", *(p.name for p in paths)])
         copy_scenario(comparison.scenario_file, comparison.directory / "scenario.toml")
         table = comparison_table(comparison.runs)
         comparison.table = table
-        table.to_csv(comparison.csv_path, index=False)
-        comparison.markdown_path.write_text(comparison_markdown(comparison, table))
+        write_output(comparison.csv_path, lambda path, t=table: t.to_csv(path, index=False))
+        markdown = comparison_markdown(comparison, table)
+        write_output(comparison.markdown_path, lambda path, m=markdown: path.write_text(m))
         summary_rows += _summary_rows(comparison, table)
     summary = pd.DataFrame(summary_rows, columns=["scenario", "controller", "metric", "value"])
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
-        summary.to_csv(out_dir / "summary.csv", index=False)
+        record_outputs(out_dir, ["summary.csv"])
+        write_output(out_dir / "summary.csv", lambda path: summary.to_csv(path, index=False))
     return summary
 
 
@@ -364,7 +379,8 @@ def _draw_figures(comparisons: dict[str, ScenarioComparison]) -> None:
 
     for comparison in comparisons.values():
         traces = {name: run.trace for name, run in comparison.runs.items() if run.ok}
-        plot_comparison(traces, comparison.figure_path, comparison.title)
+        draw = partial(plot_comparison, traces, title=comparison.title)
+        write_output(comparison.figure_path, lambda path, draw=draw: draw(path))
 
 
 def compare_main(
@@ -387,7 +403,7 @@ def compare_main(
     for comparison in result.scenarios.values():
         print(f"{comparison.name}: {comparison.title}")
         for name, run in comparison.runs.items():
-            where = run.directory / (RunResult.TRACE_FILE if run.ok else "error.txt")
+            where = run.directory / (RunResult.TRACE_FILE if run.ok else ERROR_FILE)
             print(f"  {name:<10} {outcome_text(run)}  ({where})")
         print(
             f"  wrote {comparison.csv_path}, {comparison.markdown_path.name} and "

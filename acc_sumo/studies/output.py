@@ -5,7 +5,9 @@ that is new or empty, or that it made itself before; a folder holding anything e
 unless the user says ``--force`` (or ``--resume`` for a batch). Every folder acc-sumo makes is
 marked by :data:`MARKER_FILE`, a text file naming the commands that wrote there, one per line
 (``acc-sumo compare``), so re-running a command into its own folder is allowed. No command
-deletes a file it did not write.
+deletes a file it did not write: every folder acc-sumo writes outputs into holds a manifest
+(:data:`MANIFEST_FILE`) naming the files it wrote there, and only those are ever removed, as
+the stale outputs of an earlier run (:func:`remove_stale_outputs`).
 
 Paths inside the files a study writes (``metrics.json``'s ``scenario_file``, the Markdown
 tables) are relative (:func:`portable_path`), so a results folder reads the same on every
@@ -17,7 +19,10 @@ from __future__ import annotations
 import os
 import re
 import tomllib
+from collections.abc import Iterable
 from pathlib import Path
+
+from acc_sumo.files import partial_path, write_output
 
 MARKER_FILE = ".acc-sumo"
 """Marker of a folder acc-sumo made: one line ``acc-sumo <command>`` per command that wrote
@@ -25,9 +30,13 @@ there."""
 LOCK_FILE = ".acc-sumo.lock"
 """Lock file of a running batch in its output folder
 (:func:`acc_sumo.studies.batch.storage.batch_lock`)."""
-IGNORED_FILES: frozenset[str] = frozenset({MARKER_FILE, LOCK_FILE, ".write-test"})
-"""Names that do not make a folder "non-empty" (the marker, the batch lock, the CLI's write
-probe)."""
+MANIFEST_FILE = ".acc-sumo-files"
+"""Manifest of a folder acc-sumo wrote outputs into: the name of each file it wrote there, one
+per line, recorded before the file is written (docs/decisions.md, "Only files acc-sumo wrote
+are removed, and its stale ones are")."""
+IGNORED_FILES: frozenset[str] = frozenset({MARKER_FILE, LOCK_FILE, MANIFEST_FILE, ".write-test"})
+"""Names that do not make a folder "non-empty" (the marker, the batch lock, the manifest, the
+CLI's write probe)."""
 
 
 class FolderRefused(Exception):
@@ -86,6 +95,43 @@ def mark_output_folder(folder: Path, command: str) -> None:
     (folder / MARKER_FILE).write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
+def recorded_outputs(folder: Path) -> set[str]:
+    """The files :data:`MANIFEST_FILE` in ``folder`` says acc-sumo wrote there: plain names
+    only, so that no manifest, however edited, reaches outside ``folder``."""
+    try:
+        text = (folder / MANIFEST_FILE).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return set()
+    return {name for name in text.splitlines() if _plain_name(name)}
+
+
+def _plain_name(name: str) -> bool:
+    plain = name not in ("", ".", "..") and "/" not in name and "\\" not in name
+    return plain and name not in IGNORED_FILES
+
+
+def record_outputs(folder: Path, names: Iterable[str]) -> None:
+    """Add ``names`` to ``folder``'s manifest, before they are written (a run cut short still
+    has them listed, so the next run removes them)."""
+    recorded, names = recorded_outputs(folder), set(names)
+    if names <= recorded:
+        return
+    text = "".join(f"{name}\n" for name in sorted(recorded | names))
+    folder.mkdir(parents=True, exist_ok=True)
+    write_output(folder / MANIFEST_FILE, lambda path: path.write_text(text, encoding="utf-8"))
+
+
+def remove_stale_outputs(folder: Path) -> None:
+    """Remove the files an earlier run of acc-sumo wrote into ``folder`` (those its manifest
+    names, and their partial files) and the manifest: a new run's outputs never sit beside an
+    older run's. A file acc-sumo did not write there is never touched, nor is a folder."""
+    for name in recorded_outputs(folder):
+        for path in (folder / name, partial_path(folder / name)):
+            if path.is_symlink() or path.is_file():
+                path.unlink(missing_ok=True)
+    (folder / MANIFEST_FILE).unlink(missing_ok=True)
+
+
 def portable_path(path: str | os.PathLike[str], *bases: str | os.PathLike[str]) -> str:
     """``path`` as it is written into a result file: relative, with ``/`` separators.
 
@@ -132,7 +178,8 @@ def copy_scenario(source: str | os.PathLike[str], copy: Path) -> None:
             line = match.group(1) + value + ("\n" if line.endswith("\n") else "")
         lines.append(line)
     rewritten = "".join(lines)
-    copy.write_text(rewritten if _same_setup(text, rewritten, source, copy) else text)
+    kept = rewritten if _same_setup(text, rewritten, source, copy) else text
+    write_output(copy, lambda path: path.write_text(kept))
 
 
 def _moved(path: str, old_base: Path, new_base: Path) -> str:

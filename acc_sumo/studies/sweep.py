@@ -114,6 +114,17 @@ class Sweep:
     runs: tuple[RunSpec, ...]
     """Every run: grid point x sample x controller."""
 
+    @property
+    def identity(self) -> str:
+        """What makes two versions of a sweep file the same sweep (``--resume`` continues only
+        its own, docs/decisions.md, "A batch folder names its sweep"): the title, the base
+        scenario's file name, the seed and the varied keys. More samples, other values or
+        controllers keep it; each run has its own key anyway."""
+        text = _canonical_json(
+            [self.title, self.base_path.name, self.seed, list(self.grid), list(self.random)]
+        )
+        return "sweep:" + hashlib.sha256(text.encode()).hexdigest()[:KEY_LENGTH]
+
 
 # --------------------------------------------------------------------------------------------
 # Overrides

@@ -32,9 +32,16 @@ from typing import Any
 
 import numpy as np
 
-from acc_sumo.scenario import Scenario
+from acc_sumo.scenario import Scenario, ScenarioError
 from acc_sumo.scenario import limits as scenario_limits
-from acc_sumo.scenario.sumo_setup import SumoFiles, resolve_files
+from acc_sumo.scenario.sumo_setup import (
+    SetupProblem,
+    SumoFiles,
+    option_problems,
+    resolve_files,
+    route_problems,
+)
+from acc_sumo.scenario.sumo_setup import network_facts as read_network
 from acc_sumo.signals import VehicleTruth
 
 EGO_ID = scenario_limits.EGO_ID
@@ -54,10 +61,20 @@ _INVALID = -1e9
 
 
 def setup_files(scenario: Scenario) -> SumoFiles:
-    """The absolute paths of the scenario's ``[sumo]`` files (checked at load already)."""
+    """The absolute paths of the scenario's ``[sumo]`` files, checked again right before SUMO
+    sees them (the files may have changed since the load): a problem is a ScenarioError."""
     base = scenario.source.parent if scenario.source is not None else Path.cwd()
     sumo = scenario.sumo
-    return resolve_files(base, sumo.config, sumo.net, sumo.routes)
+    try:
+        files = resolve_files(base, sumo.config, sumo.net, sumo.routes)
+        found = route_problems(files, read_network(files.net, files.net_key))
+        found = found or option_problems(base, sumo.options)
+    except SetupProblem as problem:
+        found = [problem]
+    if found:
+        key = "sumo" + "".join(f"[{k}]" if isinstance(k, int) else f".{k}" for k in found[0].key)
+        raise ScenarioError(scenario.source, key, str(found[0]))
+    return files
 
 
 def ego_routes_xml(scenario: Scenario, ego_type_xml: str) -> str:

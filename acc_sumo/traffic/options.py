@@ -1,13 +1,21 @@
-"""SUMO's command line: the options of every run, and SUMO's own outputs a run may write."""
+"""SUMO's command line: the options of every run, SUMO's own outputs a run may write, and the
+installed SUMO's option list the scenario's ``[sumo]`` checks read (registered at import)."""
 
 from __future__ import annotations
 
+import functools
+import shutil
+import subprocess
+import tempfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 from acc_sumo.checks import require
 from acc_sumo.scenario import Scenario
+from acc_sumo.scenario.sumo_setup import OptionCatalog, SumoOption, use_option_catalog
 from acc_sumo.traffic.gui import GuiOptions
+from acc_sumo.traffic.road import wheel_binary
 
 LATERAL_RESOLUTION_M = 0.4
 """Sublane width of SUMO's sublane model: lane changes move vehicles laterally over time."""
@@ -75,3 +83,42 @@ def highway_command(network: Path, routes: Path, options: dict[str, str], binary
         **options,
     }
     return [binary, *(item for pair in command.items() for item in pair)]
+
+
+def _sumo_binary() -> str:
+    """``sumo`` as the ``eclipse-sumo`` wheel ships it, else the one on ``PATH``."""
+    candidate = wheel_binary("sumo")
+    if candidate is not None and candidate.exists():
+        return str(candidate)
+    return shutil.which("sumo") or "sumo"
+
+
+@functools.cache
+def installed_options() -> OptionCatalog | None:
+    """The installed SUMO's options (``sumo --save-template``, read once per process), by
+    their names and synonyms; the scenario's checks judge ``[sumo]`` options by them. None
+    if SUMO cannot say (the checks then judge by name, and SUMO itself refuses the rest)."""
+    with tempfile.TemporaryDirectory(prefix="acc-sumo-options-") as folder:
+        template = Path(folder) / "template.xml"
+        try:
+            subprocess.run(
+                [_sumo_binary(), "--save-template", str(template)],
+                check=True,
+                capture_output=True,
+                timeout=60,
+            )
+            root = ET.parse(template).getroot()  # SUMO's own output, not a user's file
+        except (OSError, subprocess.SubprocessError, ET.ParseError):
+            return None
+    options: dict[str, SumoOption] = {}
+    for section in root:
+        for element in section:
+            option = SumoOption(
+                element.tag, element.get("type", ""), section.tag, element.get("help", "")
+            )
+            for name in (element.tag, *element.get("synonymes", "").split()):
+                options.setdefault(name, option)
+    return OptionCatalog(options)
+
+
+use_option_catalog(installed_options)

@@ -119,28 +119,6 @@ def make_spec(
     )
 
 
-def wait_for_session_end(session: int, timeout_s: float = 30.0) -> None:
-    """Wait until no live process of ``session`` is left (Linux ``/proc``; elsewhere at once).
-
-    A killed batch's forked workers share its open lock file, so the lock is free only once
-    the last of them has exited, a moment after the batch process itself."""
-    deadline = time.monotonic() + timeout_s
-    proc = Path("/proc")
-    while proc.is_dir() and time.monotonic() < deadline:
-        left = []
-        for entry in proc.iterdir():
-            try:
-                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except (OSError, IndexError):
-                continue
-            if fields[0] != "Z" and int(fields[3]) == session:
-                left.append(entry.name)
-        if not left:
-            return
-        time.sleep(0.05)
-    assert not proc.is_dir(), f"processes of session {session} still alive after {timeout_s} s"
-
-
 def metric_columns(results: pd.DataFrame) -> list[str]:
     """Columns that describe the run itself (not the machine that ran it)."""
     return [c for c in results.columns if c not in TIMING_COLUMNS]
@@ -302,10 +280,11 @@ def test_killed_batch_resumes_with_every_run_once(sumo_cache, tmp_path) -> None:
             time.sleep(0.01)
     finally:
         # The whole batch dies at once: the parent and its worker processes (its own session).
+        # No wait for the workers: the lock is the batch process's alone, so --resume works
+        # the moment that process is gone.
         if child.poll() is None:
             os.killpg(child.pid, signal.SIGKILL)
         child.wait(timeout=30)
-        wait_for_session_end(child.pid)
     assert child.returncode == -signal.SIGKILL, "the batch finished before it was killed"
     survivors = {path.name: path.read_bytes() for path in runs.glob("*.json")}
     assert 4 <= len(survivors) < len(specs)

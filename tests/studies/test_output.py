@@ -17,6 +17,7 @@ from shipped_runs import SCENARIOS
 
 from acc_sumo.cli import main
 from acc_sumo.scenario import load_scenario
+from acc_sumo.scenario.sumo_setup import outside_files_allowed
 from acc_sumo.studies.compare import compare_main
 from acc_sumo.studies.output import (
     MARKER_FILE,
@@ -200,7 +201,8 @@ def test_a_copied_byo_scenario_still_finds_its_sumo_files(tmp_path):
     copy = tmp_path / "deep" / "out" / "scenario.toml"
     copy.parent.mkdir(parents=True)
     copy_scenario(source, copy)
-    original, copied = load_scenario(source), load_scenario(copy)
+    with outside_files_allowed():  # the copy's SUMO files stay beside the original
+        original, copied = load_scenario(source), load_scenario(copy)
     assert copied.sumo.config is not None  # loading it checked that the files exist
     moved = (copy.parent / copied.sumo.config).resolve()
     assert moved == (source.parent / original.sumo.config).resolve()
@@ -212,3 +214,67 @@ def test_a_scenario_without_sumo_files_is_copied_as_it_is(tmp_path):
     source = SCENARIOS / "cut_in" / "paper_fig7.toml"
     copy_scenario(source, tmp_path / "scenario.toml")
     assert (tmp_path / "scenario.toml").read_text() == source.read_text()
+
+
+RAM = VALID.replace("gap_m = 30.0\nspeed_mps = 10.0", "gap_m = 3.0\nspeed_mps = 0.0")
+"""A run into a parked car: SUMO warns of the collision, so ``sumo.log`` is written."""
+
+
+def test_compare_force_keeps_a_users_file_of_an_output_name(inputs, tmp_path):
+    """A user's ``error.txt`` in a run folder survives ``compare --force``, whose run wrote
+    none (it completed)."""
+    folder = user_folder(tmp_path)
+    (folder / "s" / "lqr").mkdir(parents=True)
+    (folder / "s" / "lqr" / "error.txt").write_text("my error notes\n")
+    assert main(command("compare", inputs, folder, "--force")) == 0
+    assert (folder / "s" / "lqr" / "error.txt").read_text() == "my error notes\n"
+    assert (folder / "s" / "lqr" / "trace.parquet").exists()
+
+
+def test_stale_outputs_of_an_earlier_run_are_removed(inputs, tmp_path):
+    """A ``sumo.log`` and a ``sumo_fcd.xml`` of an earlier run into the same folder do not stay
+    beside a run that writes neither; a user's file of such a name is kept."""
+    (inputs / "ram.toml").write_text(RAM)
+    out = tmp_path / "out"
+    argv = ["run", str(inputs / "ram.toml"), "--sensors", "ideal", "--out", str(out), "--quiet"]
+    assert main([*argv, "--sumo-output", "fcd"]) == 0
+    assert (out / "sumo.log").exists() and (out / "sumo_fcd.xml").exists()
+    assert main(command("run", inputs, out)) == 0  # no warnings, no SUMO outputs
+    assert not (out / "sumo.log").exists() and not (out / "sumo_fcd.xml").exists()
+    assert (out / "trace.parquet").exists() and (out / "metrics.json").exists()
+    mine = user_folder(tmp_path)
+    (mine / "sumo.log").write_text("my log\n")
+    assert main(command("run", inputs, mine, "--force")) == 0
+    assert main(command("run", inputs, mine, "--force")) == 0
+    assert (mine / "sumo.log").read_text() == "my log\n"
+    assert_user_files_intact(mine)
+
+
+def test_a_later_compare_removes_the_error_of_its_earlier_failed_run(inputs, tmp_path, monkeypatch):
+    import acc_sumo.studies.compare as comparing
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("SUMO went away")
+
+    out = tmp_path / "out"
+    with monkeypatch.context() as patch:
+        patch.setattr(comparing, "run_scenario", broken)
+        assert main(command("compare", inputs, out)) == 1
+    run = out / "s" / "lqr"
+    assert "SUMO went away" in (run / "error.txt").read_text()
+    assert main(command("compare", inputs, out)) == 0
+    assert not (run / "error.txt").exists() and (run / "metrics.json").exists()
+
+
+def test_only_plain_names_of_the_manifest_are_removed(tmp_path):
+    from acc_sumo.studies.output import MANIFEST_FILE, remove_stale_outputs
+
+    folder = tmp_path / "out"
+    (folder / "sub").mkdir(parents=True)
+    outside = tmp_path / "outside.txt"
+    outside.write_text("keep\n")
+    (folder / "trace.parquet").write_text("old\n")
+    (folder / MANIFEST_FILE).write_text("trace.parquet\n../outside.txt\nsub\n/etc/hosts\n")
+    remove_stale_outputs(folder)
+    assert outside.read_text() == "keep\n" and (folder / "sub").is_dir()
+    assert not (folder / "trace.parquet").exists() and not (folder / MANIFEST_FILE).exists()

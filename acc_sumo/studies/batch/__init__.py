@@ -20,21 +20,25 @@ Output layout under ``out``::
     figures/distributions.png                   box plots per controller and grid value
     figures/min_gap_m_vs_<parameter>.png        min gap against each varied numeric parameter
     .acc-sumo.lock           held by the running batch: a second one into the folder is refused
+    .acc-sumo-batch.json     the sweep that made the folder: --resume continues only that one
 
 A batch killed at any moment loses at most the runs in flight: each row file appears whole or
 not at all (temporary file in the same folder, then ``os.replace``), and the local workers die
 with the batch process (SIGKILL included). Ctrl-C or SIGTERM stops it with one line, "N of M runs
-saved", exit code 130 (143 for SIGTERM) through the CLI. A worker that dies loses only its own
-run (stored ``failed``, ``worker lost: ...``). ``resume=True`` skips the specs whose row file
-exists, whatever its status; with ``retry_failed=True`` it re-runs the failed and timed-out
-ones. Files are created with the umask's mode (``0644`` typically), readable on a shared folder.
+saved; rerun with --resume", exit code 130 (143 for SIGTERM) through the CLI; a file that cannot
+be written stops it with one line naming the file and the same count, exit code 74
+(:class:`BatchStorageError`). A worker that dies loses only its own run (stored ``failed``,
+``worker lost: ...``); a run stuck past its ``timeout_s`` has its worker killed and is stored
+``timeout``. ``resume=True`` skips the specs whose valid row file exists, whatever its status;
+with ``retry_failed=True`` it re-runs the failed and timed-out ones; an invalid row file is
+ignored with a warning and its run done again. Files are created with the umask's mode
+(``0644`` typically), readable on a shared folder.
 """
 
 from __future__ import annotations
 
 import math
 import os
-import shutil
 import signal
 import sys
 import threading
@@ -51,8 +55,10 @@ from acc_sumo.studies.batch.storage import (
     RESULTS_FILE,
     RUNS_DIR,
     BatchError,
+    BatchStorageError,
     collect_results,
     read_rows,
+    write_text_atomic,
 )
 from acc_sumo.studies.batch.summary import write_summary
 from acc_sumo.studies.progress import Progress
@@ -60,6 +66,7 @@ from acc_sumo.studies.progress import Progress
 __all__ = [
     "BatchError",
     "BatchInterrupted",
+    "BatchStorageError",
     "batch_main",
     "run_batch",
     "summarize_main",
@@ -72,8 +79,8 @@ class BatchInterrupted(Exception):
     def __init__(self, signum: int, saved: int, total: int, out: Path) -> None:
         self.signum, self.saved, self.total, self.out = signum, saved, total, out
         super().__init__(
-            f"interrupted: {saved} of {total} runs saved in {out}; rerun with --resume to "
-            "finish the others"
+            f"interrupted: {saved} of {total} runs saved; rerun with --resume to finish the "
+            f"others (in {out})"
         )
 
     @property
@@ -118,8 +125,9 @@ def batch_main(
     Returns 0 when every run of the sweep is ok, else 1 (failures are reported, not raised).
     Raises :class:`BatchError` for an unusable request and lets the sweep loader's
     ``ScenarioError`` through (both exit code 2), and :class:`BatchInterrupted` when SIGINT or
-    SIGTERM stops it (the runs in flight are lost, the saved ones kept for ``--resume``).
-    ``progress``: see :func:`run_batch`.
+    SIGTERM stops it (the runs in flight are lost, the saved ones kept for ``--resume``), and
+    :class:`BatchStorageError` when a file cannot be written (its message ends with the count
+    of saved runs). ``progress``: see :func:`run_batch`.
     """
     from acc_sumo.studies.sweep import load_sweep
 
@@ -131,14 +139,41 @@ def batch_main(
     try:
         with _sigterm_as_interrupt():
             report = run_batch(
-                sweep.runs, out, workers, scheduler, resume, retry_failed, traces, progress
+                sweep.runs,
+                out,
+                workers,
+                scheduler,
+                resume,
+                retry_failed,
+                traces,
+                progress,
+                sweep=(sweep.identity, sweep.title),
             )
             _finish(Path(sweep_path), out, report, sweep_keys)
     except KeyboardInterrupt as stop:
         signum = signal.SIGTERM if isinstance(stop, _Terminated) else signal.SIGINT
-        saved = len(sweep_keys & set(read_rows(out)))
+        saved = len(sweep_keys & set(read_rows(out, warn=False)))
         raise BatchInterrupted(int(signum), saved, len(sweep_keys), out) from None
+    except (BatchStorageError, OSError) as error:  # a row, table or figure not written
+        path, cause = (
+            (error.path, error.error)
+            if isinstance(error, BatchStorageError)
+            else (error.filename, error)
+        )
+        raise BatchStorageError(path, cause, saved_line(out, sweep_keys)) from None
+    if not report.all_ok:
+        print(saved_line(out, sweep_keys))
     return 0 if report.all_ok else 1
+
+
+def saved_line(out: Path, sweep_keys: set[str]) -> str:
+    """``N of M runs saved; rerun with --resume ...``: what a rerun would still do."""
+    rows = {k: r for k, r in read_rows(out, warn=False).items() if k in sweep_keys}
+    bad = sum(row["status"] != "ok" for row in rows.values())
+    text = f"{len(rows)} of {len(sweep_keys)} runs saved; rerun with --resume"
+    if len(rows) < len(sweep_keys):
+        return f"{text} to finish the others"
+    return f"{text} --retry-failed to run the {bad} failed or timed-out again" if bad else text
 
 
 def _finish(sweep_path: Path, out: Path, report: BatchReport, sweep_keys: set[str]) -> None:
@@ -179,7 +214,7 @@ def _copy_sweep_file(source: Path, out: Path) -> None:
     """Keep a copy of the sweep file as ``out/sweep.toml`` (unless it is that file)."""
     copy = out / "sweep.toml"
     if source.is_file() and not (copy.exists() and copy.samefile(source)):
-        shutil.copyfile(source, copy)
+        write_text_atomic(source.read_text(encoding="utf-8"), copy)
 
 
 def _print_report(report: BatchReport) -> None:

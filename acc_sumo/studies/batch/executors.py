@@ -5,7 +5,9 @@ pool of processes, one pipe each (forked from the batch process on Linux while i
 else spawned: :func:`start_method`; a running libsumo must not be forked), or Dask workers
 (give them one thread each; a lock in :func:`~acc_sumo.studies.batch.worker.run_one` serialises
 the runs of a worker that has more, so extra threads only idle). Either way each row is handed
-to ``store`` as its run finishes, in completion order.
+to ``store`` as its run finishes, in completion order, and a run still going
+:data:`~acc_sumo.studies.batch.worker.KILL_GRACE_S` after its ``timeout_s`` has its process
+killed and is stored as ``timeout``.
 """
 
 from __future__ import annotations
@@ -29,12 +31,21 @@ from acc_sumo.studies.batch.storage import (
     RUNS_DIR,
     TRACES_DIR,
     BatchError,
+    BatchStorageError,
     batch_lock,
+    claim_folder,
     collect_results,
     plan_runs,
+    specs_identity,
     write_row,
 )
-from acc_sumo.studies.batch.worker import failed_row, run_one, serve
+from acc_sumo.studies.batch.worker import (
+    KILL_GRACE_S,
+    failed_row,
+    run_bounded,
+    serve,
+    timeout_row,
+)
 from acc_sumo.studies.output import portable_path
 from acc_sumo.studies.progress import Progress
 
@@ -79,6 +90,7 @@ def run_batch(
     retry_failed: bool = False,
     traces: bool = False,
     progress: Progress | None = None,
+    sweep: tuple[str, str] | None = None,
 ) -> BatchReport:
     """Run ``specs`` on worker processes, storing each row in ``out/runs`` as it finishes.
 
@@ -88,12 +100,20 @@ def run_batch(
     ``progress`` is told the runs done and the counts by status. Rebuilds
     ``out/results.parquet`` at the end, also when interrupted. Holds ``out``'s lock file
     throughout (:func:`~acc_sumo.studies.batch.storage.batch_lock`): a second batch into the
-    same folder raises :class:`BatchError` at once.
+    same folder raises :class:`BatchError` at once. ``sweep`` (identity, title) names the sweep
+    the folder is marked with (:func:`~acc_sumo.studies.batch.storage.claim_folder`; default: a
+    hash of the specs' keys): ``resume`` continues only a folder of the same sweep. A run still
+    going :data:`KILL_GRACE_S` after its ``timeout_s`` has its worker killed and is stored as
+    ``timeout``. Raises :class:`~acc_sumo.studies.batch.storage.BatchStorageError` when a row
+    cannot be written (the rows written are kept).
     """
     out = Path(out)
     if workers is not None and workers < 1:
         raise BatchError(f"--workers must be at least 1, got {workers}")
+    sweep_id, title = sweep if sweep is not None else (specs_identity(specs), "")
+    claim_folder(out, sweep_id, title, resume, mark=False)
     with batch_lock(out):
+        claim_folder(out, sweep_id, title, resume)
         return _run_locked(specs, out, workers, scheduler, resume, retry_failed, traces, progress)
 
 
@@ -136,12 +156,21 @@ def _run_locked(
             run_dask(todo, traces_dir, scheduler, store)
         else:
             run_local(todo, traces_dir, workers or os.cpu_count() or 1, store)
-    finally:
-        report.elapsed_s = time.perf_counter() - start
-        report.ran = done.total()
-        report.counts.update(done)
-        collect_results(out)
+    except BaseException:
+        _account(report, done, start)
+        with contextlib.suppress(BatchStorageError):  # the first error is the one to report
+            collect_results(out, warn=False)
+        raise
+    _account(report, done, start)
+    collect_results(out, warn=False)
     return report
+
+
+def _account(report: BatchReport, done: Counter, start: float) -> None:
+    """This call's runs and time into ``report``."""
+    report.elapsed_s = time.perf_counter() - start
+    report.ran = done.total()
+    report.counts.update(done)
 
 
 class WorkerLost(Exception):
@@ -155,6 +184,8 @@ class _Worker:
     process: Any
     conn: Connection
     spec: RunSpec | None = None
+    deadline: float | None = None
+    """``time.monotonic()`` past which the spec's run is killed (``None``: no limit)."""
 
     @property
     def sentinel(self) -> int:
@@ -194,10 +225,26 @@ class _LocalPool:
             self._hand_out(len(self.workers) - 1)
         while busy := [i for i, w in enumerate(self.workers) if w.spec is not None]:
             handles = [h for i in busy for h in (self.workers[i].conn, self.workers[i].sentinel)]
-            ready = set(wait(handles))
+            ready = set(wait(handles, self._time_left(busy)))
             for i in busy:
                 if {self.workers[i].conn, self.workers[i].sentinel} & ready:
                     self._collect(i)
+                elif _overdue(self.workers[i]):
+                    self._kill_overdue(i)
+
+    def _time_left(self, busy: list[int]) -> float | None:
+        """Seconds until the first deadline of the ``busy`` workers (``None``: none has one)."""
+        deadlines = [w.deadline for i in busy if (w := self.workers[i]).deadline is not None]
+        return max(0.0, min(deadlines) - time.monotonic()) if deadlines else None
+
+    def _kill_overdue(self, index: int) -> None:
+        """Kill worker ``index``, whose run passed its deadline; store it as ``timeout``."""
+        worker = self.workers[index]
+        worker.process.kill()
+        worker.process.join(STOP_TIMEOUT_S)
+        spec, worker.spec = worker.spec, None
+        self.store(timeout_row(spec, KILL_GRACE_S, worker.process.pid))
+        self._replace(index)
 
     def _start(self) -> _Worker:
         """A new worker process (SIGINT blocked while it starts, so a Ctrl-C is the batch's)."""
@@ -230,6 +277,8 @@ class _LocalPool:
         found dead here never got the spec: it goes back to the pending ones."""
         worker = self.workers[index]
         worker.spec = self.pending.popleft() if self.pending else None
+        limit_s = getattr(worker.spec, "timeout_s", None)
+        worker.deadline = None if limit_s is None else time.monotonic() + limit_s + KILL_GRACE_S
         try:
             worker.conn.send(worker.spec)
         except OSError:
@@ -317,6 +366,10 @@ def _serve_forked(
     serve(conn, parent_pid, traces_dir)
 
 
+def _overdue(worker: _Worker) -> bool:
+    return worker.deadline is not None and time.monotonic() >= worker.deadline
+
+
 def _exit_text(worker: _Worker) -> str:
     """``exit code 3`` or ``signal SIGKILL``."""
     code = worker.process.exitcode
@@ -327,14 +380,19 @@ def _exit_text(worker: _Worker) -> str:
 
 
 def run_dask(todo: Sequence[RunSpec], traces_dir: str | None, scheduler: Any, store: Store) -> None:
-    """Dask: one task per spec, rows stored as tasks complete, in completion order."""
+    """Dask: one task per spec, rows stored as tasks complete, in completion order.
+
+    A spec with a ``timeout_s`` runs in a child process of the Dask worker, killed when it
+    passes its deadline (:func:`~acc_sumo.studies.batch.worker.run_bounded`): cancelling a
+    Dask task does not stop a thread stuck inside SUMO."""
     import distributed
 
     own_client = not isinstance(scheduler, distributed.Client)
     client = distributed.Client(scheduler) if own_client else scheduler
     try:
         _warn_threaded(client)
-        futures = {client.submit(run_one, spec, traces_dir, pure=False): spec for spec in todo}
+        submit = client.submit
+        futures = {submit(run_bounded, spec, traces_dir, pure=False): spec for spec in todo}
         try:
             for future in distributed.as_completed(futures):
                 try:

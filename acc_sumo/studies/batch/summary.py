@@ -26,8 +26,12 @@ import pandas as pd
 
 from acc_sumo.figures.labels import INDEX_PARAMS, grid_parameters, parameter_label, unit_of
 from acc_sumo.metrics import METRIC_INFO
-from acc_sumo.studies.batch.storage import PARAM_PREFIX, collect_results, write_text_atomic
-from acc_sumo.studies.batch.worker import STATUSES
+from acc_sumo.studies.batch.storage import (
+    PARAM_PREFIX,
+    STATUSES,
+    collect_results,
+    write_text_atomic,
+)
 
 __all__ = [
     "FIGURES_DIR",

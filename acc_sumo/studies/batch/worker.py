@@ -11,9 +11,12 @@ import ctypes
 import json
 import math
 import os
+import pickle
 import resource
 import signal
+import subprocess
 import sys
+import tempfile
 import threading
 import time
 from collections.abc import Callable
@@ -25,13 +28,20 @@ import numpy as np
 
 from acc_sumo.scenario import parse_scenario
 from acc_sumo.simulation import RunTimeout, SimulationSettings, run_scenario
-from acc_sumo.studies.batch.storage import IDENTITY_COLUMNS, PARAM_PREFIX, write_parquet_atomic
+from acc_sumo.studies.batch.storage import (
+    IDENTITY_COLUMNS,
+    PARAM_PREFIX,
+    write_parquet_atomic,
+)
 
 if TYPE_CHECKING:
     from acc_sumo.studies.sweep import RunSpec
 
-STATUSES: tuple[str, ...] = ("ok", "failed", "timeout")
-"""Status of a finished run: it ran to its end, it raised, or it hit its wall-clock limit."""
+KILL_GRACE_S = 5.0
+"""How long past its ``timeout_s`` a run may go before its process is killed [s]. A run checks
+its own limit once per control step and stops itself; only a run stuck inside one call (SUMO's
+start waiting for a client, a step that never returns) lasts that long
+(docs/decisions.md, "A run's deadline is enforced from outside its process")."""
 
 _SUMO_LOCK = threading.Lock()
 """libsumo holds one simulation per process: runs in one process take turns."""
@@ -45,7 +55,8 @@ def run_one(spec: RunSpec, traces_dir: str | None = None) -> dict:
     """Do one run of a sweep and return its flat, JSON-friendly row; never raises.
 
     Columns: ``key``, ``controller``, ``sensors``, ``scenario_path``, ``status`` (one of
-    :data:`STATUSES`), ``error`` (``"Type: message"``, empty when ok), the timings below,
+    :data:`~acc_sumo.studies.batch.storage.STATUSES`), ``error`` (``"Type: message"``, empty
+    when ok), the timings below,
     ``param.<name>`` for each varied parameter, and every metric of the run (nested values
     flattened to dotted keys, NaN and infinity as ``None``).
 
@@ -130,6 +141,49 @@ def failed_row(spec: RunSpec, error: BaseException) -> dict:
     row = {**identity(spec), "status": "failed", "error": f"worker lost: {error_text(error)}"}
     row.update(_flatten(dict(spec.params), PARAM_PREFIX))
     return _json_friendly(row)
+
+
+def timeout_row(spec: RunSpec, grace_s: float, pid: int | None) -> dict:
+    """The row of a run whose process was killed ``grace_s`` after its ``timeout_s``."""
+    error = (
+        f"RunTimeout: run exceeded its {spec.timeout_s:g} s limit and was still inside one call "
+        f"{grace_s:g} s later; its process (pid {pid}) was killed"
+    )
+    row = {**identity(spec), "status": "timeout", "error": error}
+    row.update(_flatten(dict(spec.params), PARAM_PREFIX))
+    return _json_friendly(row)
+
+
+def run_bounded(spec: RunSpec, traces_dir: str | None = None) -> dict:
+    """:func:`run_one`, bounded: a spec with a ``timeout_s`` runs in a child process that is
+    killed :data:`KILL_GRACE_S` after it, its row then ``timeout``; never raises for the run.
+
+    The Dask path's task: a thread stuck inside SUMO cannot be stopped, its process can; a
+    subprocess, since a Dask worker may be a daemonic process, which ``multiprocessing`` does
+    not let start children. The child dies with this process (:func:`die_with_parent`).
+    """
+    if spec.timeout_s is None:
+        return run_one(spec, traces_dir)
+    with tempfile.TemporaryDirectory(prefix="acc-sumo-run-") as folder:
+        result = Path(folder) / "row.pickle"
+        command = [sys.executable, "-m", "acc_sumo.studies.batch.child", str(result)]
+        command += [str(os.getpid()), *([traces_dir] if traces_dir is not None else [])]
+        child = subprocess.Popen(command, stdin=subprocess.PIPE)
+        try:
+            child.communicate(pickle.dumps(spec), timeout=spec.timeout_s + KILL_GRACE_S)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.wait()
+            return timeout_row(spec, KILL_GRACE_S, child.pid)
+        except BaseException:
+            child.kill()
+            child.wait()
+            raise
+        try:
+            return pickle.loads(result.read_bytes())
+        except (OSError, EOFError, pickle.UnpicklingError):
+            ended = f"run process pid {child.pid} ended with exit code {child.returncode}"
+            return failed_row(spec, ChildProcessError(ended))
 
 
 def error_text(error: BaseException) -> str:
