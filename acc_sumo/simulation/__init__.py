@@ -32,6 +32,7 @@ from acc_sumo.controller.mpc import MpcParams
 from acc_sumo.controller.presets import ControllerPreset, Weights
 from acc_sumo.faults import Fault, FaultSchedule
 from acc_sumo.faults.perception import FaultyPerception
+from acc_sumo.files import write_output
 from acc_sumo.metrics import RunContext, run_metrics, sensing_metrics
 from acc_sumo.safety import AebParams, AuthorityParams, SafetyLayer
 from acc_sumo.scenario import Scenario
@@ -45,8 +46,8 @@ from acc_sumo.signals import (
     Target,
     Timing,
     TrafficTruth,
-    VehicleTruth,
 )
+from acc_sumo.simulation.recorders import PeerRecorder, TraceRecorder
 from acc_sumo.traffic.sumo import GuiOptions, SumoOutputs, SumoTraffic
 from acc_sumo.vehicle.lower_controller import LowerController
 from acc_sumo.vehicle.params import ActuatorParams, LowerControllerParams, VehicleParams
@@ -124,7 +125,8 @@ class SimulationSettings:
 
 
 class RunTimeout(RuntimeError):
-    """A run exceeded its wall-clock limit (``SimulationSettings.timeout_s``)."""
+    """A run exceeded its wall-clock limit (``SimulationSettings.timeout_s``), SUMO's start
+    included."""
 
 
 @dataclass
@@ -140,19 +142,25 @@ class RunResult:
 
     TRACE_FILE: ClassVar[str] = "trace.parquet"
     METRICS_FILE: ClassVar[str] = "metrics.json"
+    LOG_FILE: ClassVar[str] = "sumo.log"
+
+    @property
+    def file_names(self) -> tuple[str, ...]:
+        """The files :meth:`write` writes (``sumo.log`` only when SUMO warned)."""
+        return self.TRACE_FILE, self.METRICS_FILE, *((self.LOG_FILE,) if self.sumo_log else ())
 
     def write(self, out_dir: Path, extra_metrics: dict | None = None) -> dict[str, Path]:
-        """Write ``trace.parquet`` and ``metrics.json`` into ``out_dir`` (the one writer of a
-        run's outputs); ``extra_metrics`` are put first in ``metrics.json``."""
+        """Write :attr:`file_names` into ``out_dir`` (the one writer of a run's outputs), each
+        through :func:`write_output`; ``extra_metrics`` are put first in ``metrics.json``."""
         out_dir.mkdir(parents=True, exist_ok=True)
-        paths = {"trace": out_dir / self.TRACE_FILE, "metrics": out_dir / self.METRICS_FILE}
-        self.trace.to_parquet(paths["trace"], index=False)
         metrics = {**(extra_metrics or {}), **self.metrics}
-        paths["metrics"].write_text(json.dumps(metrics, indent=2) + "\n")
-        if self.sumo_log:
-            paths["sumo_log"] = out_dir / "sumo.log"
-            paths["sumo_log"].write_text("\n".join(self.sumo_log) + "\n")
-        return paths
+        writers: dict[str, Callable[[Path], object]] = {
+            "trace": lambda path: self.trace.to_parquet(path, index=False),
+            "metrics": lambda path: path.write_text(json.dumps(metrics, indent=2) + "\n"),
+            "sumo_log": lambda path: path.write_text("\n".join(self.sumo_log) + "\n"),
+        }
+        names = dict(zip(writers, self.file_names, strict=False))  # no log: no sumo_log
+        return {key: write_output(out_dir / name, writers[key]) for key, name in names.items()}
 
 
 def resolve_profile(scenario: Scenario, settings: SimulationSettings) -> Profile:
@@ -243,6 +251,7 @@ class _RunLoop:
         """Step until the scenario's end, a collision or the road's end; how it ended."""
         deadline = _Deadline(self.settings.timeout_s)
         truth = self.start(traffic)
+        deadline.check(truth.t_s)  # a slow start counts (one that never returns: _Deadline)
         n_steps = round(self.scenario.duration_s / self.timing.step_s)
         for k in range(n_steps + 1):
             row = self.sense_and_decide(truth)
@@ -447,78 +456,11 @@ def _end_of_way(scenario: Scenario, x_ego_m: float, truth: TrafficTruth) -> str 
     return "end_of_road" if x_ego_m >= scenario.road.length_m - END_OF_ROAD_MARGIN_M else None
 
 
-class _Rows:
-    """Rows of a tidy trace, one per control step, and the ego acceleration of the last one
-    (for the jerk column)."""
-
-    def reset(self, a_start_mps2: float) -> None:
-        self.rows: list[dict] = []
-        self._a_previous = a_start_mps2
-        self._a_meas_previous: float | None = None
-
-    def table(self) -> pd.DataFrame:
-        return pd.DataFrame(self.rows)
-
-
-_TARGET_NUMBERS = ("gap_m", "v_lead_mps", "a_lead_mps2", "lateral_lead_m")
-
-
-def _target_columns(target: VehicleTruth | None) -> dict:
-    """The true in-path target's columns (NaN or empty when there is none)."""
-    if target is None:
-        return {"target_id": "", **dict.fromkeys(_TARGET_NUMBERS, math.nan)}
-    return {
-        "target_id": target.id,
-        "gap_m": target.gap_m,
-        "v_lead_mps": target.v_mps,
-        "a_lead_mps2": target.a_mps2,
-        "lateral_lead_m": target.lateral_m,
-    }
-
-
-def _event_columns(truth: TrafficTruth, target: VehicleTruth | None) -> dict:
-    """Collision (SUMO's report, or the true gap at 0), with whom, and scripted lane changes
-    into occupied space."""
-    touching = target is not None and target.gap_m <= 0.0
-    return {
-        "collision": bool(truth.collisions) or touching,
-        "collision_with": ",".join(truth.collisions) or (target.id if touching else ""),
-        "lane_change_into_occupied": ",".join(truth.lane_changes_into_occupied),
-    }
-
-
-class PeerRecorder(_Rows):
-    """The trace of a SUMO peer run: SUMO's ego and the true in-path target."""
-
-    def __init__(self, timing: Timing, in_path: InPathParams) -> None:
-        self.timing, self.in_path = timing, in_path
-        self.reset(0.0)
-
-    def record(self, truth: TrafficTruth) -> dict:
-        target = in_path_vehicle(truth, self.in_path)
-        row = {
-            "t_s": truth.t_s,
-            "x_ego_m": truth.x_ego_m,
-            "x_ego_sumo_m": truth.x_ego_m,
-            "v_ego_mps": truth.v_ego_mps,
-            "a_ego_mps2": truth.a_ego_mps2,
-            "jerk_mps3": (truth.a_ego_mps2 - self._a_previous) / self.timing.step_s,
-            "a_demand_mps2": math.nan,
-            "a_des_mps2": math.nan,
-            "mode": "follow" if target is not None else "cruise",
-            **_target_columns(target),
-            "d_safe_m": math.nan,
-            "dd_m": math.nan,
-            "dv_mps": math.nan,
-            **_event_columns(truth, target),
-        }
-        self.rows.append(row)
-        self._a_previous = truth.a_ego_mps2
-        return row
-
-
 class _Deadline:
-    """The wall-clock limit of a run (``None``: no limit)."""
+    """The wall-clock limit of a run (``None``: no limit), checked once per control step, the
+    first time right after SUMO's start. A run stuck inside one call into SUMO never gets here:
+    a batch kills its process instead (docs/decisions.md, "A run's deadline is enforced from
+    outside its process")."""
 
     def __init__(self, timeout_s: float | None) -> None:
         self.timeout_s = timeout_s
@@ -527,71 +469,3 @@ class _Deadline:
     def check(self, t_s: float) -> None:
         if self.timeout_s is not None and time.perf_counter() - self.start > self.timeout_s:
             raise RunTimeout(f"run exceeded its {self.timeout_s:g} s limit at t = {t_s:g} s")
-
-
-class TraceRecorder(_Rows):
-    """The tidy trace: one row per control step, columns named by signal and unit."""
-
-    def __init__(self, timing: Timing) -> None:
-        self.timing = timing
-        self.reset(0.0)
-
-    def record(
-        self,
-        truth: TrafficTruth,
-        ego: PlantState,
-        target: VehicleTruth | None,
-        demand_and_command: tuple[float, float],
-        command: ActuatorCommand,
-        blocks: tuple[UpperController, SafetyLayer, Perception],
-        a_meas_mps2: float | None = None,
-    ) -> dict:
-        """Append and return the row at ``truth.t_s``: true world (``target``: the true in-path
-        road user), the upper controller's demand and the command passed on, actuators, and the
-        IMU's acceleration ``a_meas_mps2`` (default: the true one) with its jerk (0 on the first
-        row, like the true jerk from the steady start)."""
-        a_meas = ego.a_mps2 if a_meas_mps2 is None else a_meas_mps2
-        a_meas_previous = a_meas if self._a_meas_previous is None else self._a_meas_previous
-        upper, safety, perception = blocks
-        a_demand, a_des = demand_and_command
-        row = {
-            "t_s": truth.t_s,
-            "x_ego_m": ego.x_m,
-            "x_ego_sumo_m": truth.x_ego_m,
-            "v_ego_mps": ego.v_mps,
-            "a_ego_mps2": ego.a_mps2,
-            "jerk_mps3": (ego.a_mps2 - self._a_previous) / self.timing.step_s,
-            "a_ego_meas_mps2": a_meas,
-            "jerk_meas_mps3": (a_meas - a_meas_previous) / self.timing.step_s,
-            "a_demand_mps2": a_demand,
-            "a_des_mps2": a_des,
-            **_target_columns(target),
-            **upper.log(),
-            **safety.log(),
-            "torque_nm": command.torque_nm,
-            "torque_actual_nm": ego.torque_nm,
-            "brake_pressure_kpa": command.brake_pressure_kpa,
-            "actuator": command.actuator,
-            **_event_columns(truth, target),
-            **_sensing_columns(truth, target.id if target is not None else "", perception),
-        }
-        self.rows.append(row)
-        self._a_previous = ego.a_mps2
-        self._a_meas_previous = a_meas
-        return row
-
-
-def _sensing_columns(truth: TrafficTruth, target_id: str, perception: Perception) -> dict:
-    """Truth of the sensing reference object and what the perception reported for it.
-
-    The reference is the first pedestrian when the scenario has one (the paper's fusion
-    experiment), else the true in-path target.
-    """
-    users = {u.id: u for u in (*truth.vehicles, *truth.pedestrians)}
-    reference = truth.pedestrians[0] if truth.pedestrians else users.get(target_id)
-    return {
-        "ref_id": reference.id if reference is not None else "",
-        "ref_x_m": reference.gap_m if reference is not None else math.nan,
-        "ref_y_m": reference.lateral_m if reference is not None else math.nan,
-        **perception.log(reference),
-    }
