@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -208,7 +209,7 @@ def make_safety_layer(scenario: Scenario, settings: SimulationSettings) -> Safet
     return SafetyLayer(authority, aeb, settings.timing(scenario))
 
 
-class _RunLoop:
+class _RunLoop(ABC):
     """What every run shares, written once: the step loop with its deadline, progress and
     end-of-run reasons, and the assembly of ``metrics.json``. A subclass gives the two phases of
     a step: :meth:`sense_and_decide` (the world at ``truth.t_s`` -> the trace row) and
@@ -226,22 +227,22 @@ class _RunLoop:
         self.target: Target | None = None
         """The perception's target of the last step (sumo-gui highlights it)."""
 
+    @abstractmethod
     def start(self, traffic: SumoTraffic) -> TrafficTruth:
         """SUMO started and every block at its start; the truth at t = 0."""
-        raise NotImplementedError
 
+    @abstractmethod
     def sense_and_decide(self, truth: TrafficTruth) -> dict:
         """The step at ``truth.t_s`` up to the commands; its trace row."""
-        raise NotImplementedError
 
+    @abstractmethod
     def act(self, traffic: SumoTraffic) -> TrafficTruth:
         """Carry out the step's commands for one control period; the truth after it."""
-        raise NotImplementedError
 
     @property
+    @abstractmethod
     def x_ego_m(self) -> float:
         """The ego's front bumper along the road, by whoever moves it."""
-        raise NotImplementedError
 
     def block_metrics(self, trace: pd.DataFrame) -> dict:
         """``metrics.json`` entries of the blocks of this loop (none by default)."""

@@ -125,18 +125,6 @@ def metric_columns(results: pd.DataFrame) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def sumo_cache(tmp_path_factory: pytest.TempPathFactory):
-    """One road-network cache for this module, seen by every worker process (environment)."""
-    previous = os.environ.get("ACC_SUMO_CACHE")
-    os.environ["ACC_SUMO_CACHE"] = str(tmp_path_factory.mktemp("acc_sumo_cache"))
-    yield
-    if previous is None:
-        os.environ.pop("ACC_SUMO_CACHE", None)
-    else:
-        os.environ["ACC_SUMO_CACHE"] = previous
-
-
-@pytest.fixture(scope="module")
 def sweep_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("sweep")
     (folder / "base.toml").write_text(BASE_TOML)

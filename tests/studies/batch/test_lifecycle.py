@@ -32,7 +32,10 @@ from acc_sumo.studies.batch.storage import (
 )
 from acc_sumo.studies.sweep import load_sweep
 
-pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+pytestmark = [
+    pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc"),
+    pytest.mark.usefixtures("sumo_cache"),
+]
 
 BASE_TOML = """\
 title = "A minute of following, for batch lifecycle tests"
@@ -66,18 +69,6 @@ N_RUNS = 16
 BATCH = [sys.executable, "-m", "acc_sumo", "batch"]
 WORKER_DEATH_S = 10.0
 """Every worker must be gone this long after its batch process stopped."""
-
-
-@pytest.fixture(scope="module", autouse=True)
-def sumo_cache(tmp_path_factory: pytest.TempPathFactory):
-    """One road-network cache for this module, seen by every worker process (environment)."""
-    previous = os.environ.get("ACC_SUMO_CACHE")
-    os.environ["ACC_SUMO_CACHE"] = str(tmp_path_factory.mktemp("acc_sumo_cache"))
-    yield
-    if previous is None:
-        os.environ.pop("ACC_SUMO_CACHE", None)
-    else:
-        os.environ["ACC_SUMO_CACHE"] = previous
 
 
 @pytest.fixture

@@ -32,7 +32,10 @@ from acc_sumo.studies.batch import storage, summarize_main
 from acc_sumo.studies.batch.storage import RUNS_DIR, batch_lock, plan_runs, read_rows, write_row
 from acc_sumo.studies.sweep import RunSpec
 
-pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+pytestmark = [
+    pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc"),
+    pytest.mark.usefixtures("sumo_cache"),
+]
 
 BASE = {
     "title": "Two seconds of following",
@@ -101,18 +104,6 @@ if __name__ == "__main__":
 """
 BOUND_S = 120.0
 """Generous bound on a child batch that must end (a stuck run ends ~5 s after its limit)."""
-
-
-@pytest.fixture(scope="module", autouse=True)
-def sumo_cache(tmp_path_factory: pytest.TempPathFactory):
-    """One road-network cache for this module, seen by every process it starts."""
-    previous = os.environ.get("ACC_SUMO_CACHE")
-    os.environ["ACC_SUMO_CACHE"] = str(tmp_path_factory.mktemp("acc_sumo_cache"))
-    yield
-    if previous is None:
-        os.environ.pop("ACC_SUMO_CACHE", None)
-    else:
-        os.environ["ACC_SUMO_CACHE"] = previous
 
 
 def make_spec(title: str = BASE["title"], lead_speed_mps: float = 15.0, timeout_s=None) -> RunSpec:
