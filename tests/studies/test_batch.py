@@ -245,6 +245,12 @@ def test_run_one_never_raises_and_writes_the_trace(sumo_cache, tmp_path) -> None
     assert not list(tmp_path.glob("*.tmp"))
 
 
+def _saved_rows(runs: Path) -> dict[str, bytes]:
+    """The row files a batch reads back: the complete ones (a write cut short by a kill is a
+    hidden ``.partial-`` file, which ``read_rows`` passes over)."""
+    return {p.name: p.read_bytes() for p in runs.glob("*.json") if not p.name.startswith(".")}
+
+
 def test_killed_batch_resumes_with_every_run_once(sumo_cache, tmp_path) -> None:
     specs = [
         make_spec(controller, 10.0 + 0.5 * i, duration_s=6.0)
@@ -263,7 +269,7 @@ def test_killed_batch_resumes_with_every_run_once(sumo_cache, tmp_path) -> None:
     try:
         deadline = time.monotonic() + 60.0
         while time.monotonic() < deadline and child.poll() is None:
-            if runs.is_dir() and len(list(runs.glob("*.json"))) >= 4:
+            if runs.is_dir() and len(_saved_rows(runs)) >= 4:
                 break
             time.sleep(0.01)
     finally:
@@ -274,11 +280,11 @@ def test_killed_batch_resumes_with_every_run_once(sumo_cache, tmp_path) -> None:
             os.killpg(child.pid, signal.SIGKILL)
         child.wait(timeout=30)
     assert child.returncode == -signal.SIGKILL, "the batch finished before it was killed"
-    survivors = {path.name: path.read_bytes() for path in runs.glob("*.json")}
+    survivors = _saved_rows(runs)
     assert 4 <= len(survivors) < len(specs)
     assert not (out / RESULTS_FILE).exists()
-    # A write cut short by a kill leaves a temporary file: it must be ignored.
-    (runs / f".{specs[-1].key}.json.abc123.tmp").write_text('{"key": "' + specs[-1].key)
+    # A write cut short by a kill leaves a partial file: it must be ignored.
+    (runs / f".partial-{specs[-1].key}.json").write_text('{"key": "' + specs[-1].key)
 
     report = run_batch(specs, out, workers=2, resume=True)
     assert report.skipped == len(survivors)
