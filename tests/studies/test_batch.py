@@ -242,7 +242,7 @@ def test_run_one_never_raises_and_writes_the_trace(sumo_cache, tmp_path) -> None
     assert json.loads(json.dumps(row, allow_nan=False)) == row  # JSON-friendly as it is
     broken = run_one(make_spec("lqr", data={"title": "no duration"}))
     assert broken["status"] == "failed" and broken["error"].startswith("ScenarioError")
-    assert not list(tmp_path.glob("*.tmp"))
+    assert not list(tmp_path.glob(".partial-*"))  # the shared writer's partial files
 
 
 def _saved_rows(runs: Path) -> dict[str, bytes]:
